@@ -15,7 +15,8 @@ namespace dorsa::engine::testing {
 
 inline constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
 
-/// The column's drive of models/motors.toml: 24 V, 20 W, 300:1 (stall 51.5 N·m, 195 °/s).
+/// The study plants' column drive: the first design's (24 V, 20 W, 300:1: stall 51.5 N·m, 195 °/s),
+/// before models/motors.toml was sized for the admissible pad forces (docs/plant.md).
 inline DcMotor column_motor() {
   DcMotor m;
   m.gear_ratio = 300.0;
@@ -28,7 +29,7 @@ inline DcMotor column_motor() {
   return m;
 }
 
-/// An arm's drive of models/motors.toml: 24 V, 6 W, 200:1 (stall 9.0 N·m, 344 °/s).
+/// The study plants' arm drive: the first design's (24 V, 6 W, 200:1: stall 9.0 N·m, 344 °/s).
 inline DcMotor arm_motor() {
   DcMotor m;
   m.gear_ratio = 200.0;
