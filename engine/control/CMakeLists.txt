@@ -9,7 +9,6 @@ add_library(dorsa_engine_control STATIC
   controller_set.cpp
   signal_csv.cpp
   offline_differentiation.cpp
-  suggest.cpp
 )
 target_include_directories(dorsa_engine_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_control

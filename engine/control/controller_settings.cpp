@@ -11,14 +11,12 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "engine/control/suggest.hpp"
+#include "dsl/plan/closest_word.hpp"
 
 namespace dorsa::engine {
 namespace {
 
 using Settings = JointControlSettings;
-
-using control_detail::did_you_mean;
 
 std::string listing(std::span<const std::string_view> words) {
   std::string out;

@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "engine/control/suggest.hpp"
+#include "dsl/plan/closest_word.hpp"
 
 namespace dorsa::engine {
 namespace {
@@ -116,7 +116,7 @@ Result<RecordedSignal> read_signal_csv(std::istream& in, std::string_view path,
       }
   }
   if (!value_index) {
-    const std::string hint = control_detail::did_you_mean(column, names);
+    const std::string hint = did_you_mean(column, names);
     return fail(
         header_line, 1, static_cast<std::uint32_t>(line.size()),
         fmt::format("no column `{}` in the header{}", column,

@@ -2,30 +2,17 @@
 
 #include <algorithm>
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <utility>
 
 #include <fmt/format.h>
 
+#include "dsl/plan/closest_word.hpp"
+
 namespace dorsa::engine {
 
 namespace {
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j)
-    row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
 
 std::string in(std::string_view where) {
   return where.empty() ? std::string{} : fmt::format(" in {}", where);
@@ -181,15 +168,9 @@ void TomlReader::allow_only(const toml::table& table,
   for (const auto& [key, node] : table) {
     const std::string_view k = key.str();
     if (std::find(allowed.begin(), allowed.end(), k) != allowed.end()) continue;
-    std::string_view best;
-    std::size_t best_distance = 3;
-    for (std::string_view candidate : allowed) {
-      const std::size_t distance = edit_distance(k, candidate);
-      if (distance < best_distance) best = candidate, best_distance = distance;
-    }
+    const std::span<const std::string_view> names(allowed.begin(), allowed.size());
     error_at(key.source(),
-             fmt::format("unknown key '{}'{}{}", k, in(where),
-                         best.empty() ? std::string{} : fmt::format("; did you mean '{}'?", best)));
+             fmt::format("unknown key '{}'{}{}", k, in(where), did_you_mean(k, names, '\'')));
   }
 }
 

@@ -8,12 +8,15 @@
 #include <cstring>
 #include <fstream>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
+
+#include "dsl/plan/closest_word.hpp"
 
 namespace dorsa::engine {
 
@@ -51,37 +54,10 @@ constexpr std::string_view kCoefficientsKey = "deg_per_deg";
 constexpr std::string_view kMinKey = "min_deg";
 constexpr std::string_view kMaxKey = "max_deg";
 
-/// Edit distance, for "did you mean" (a handful of short names: the quadratic table is fine).
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j)
-    row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      const bool same = a[i - 1] == b[j - 1];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 /// "; did you mean 'x'?" when one candidate is close, else "".
 template <class Names>
 std::string suggestion(std::string_view word, const Names& candidates) {
-  std::string_view best;
-  std::size_t best_distance = 3;  // at most two edits
-  for (std::string_view candidate : candidates) {
-    const std::size_t distance = edit_distance(word, candidate);
-    if (distance < best_distance) {
-      best = candidate;
-      best_distance = distance;
-    }
-  }
-  return best.empty() ? std::string{} : fmt::format("; did you mean '{}'?", best);
+  return did_you_mean(word, std::span<const std::string_view>(candidates), '\'');
 }
 
 class Loader {
