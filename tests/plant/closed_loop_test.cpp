@@ -17,17 +17,9 @@ namespace {
 using plant_testing::exact_options;
 using plant_testing::make_plant;
 using plant_testing::models_dir;
+using plant_testing::pad_map;
 using plant_testing::PadExtremes;
 using plant_testing::TruthPd;
-
-const PadConsistentKinematicMap& pad_map() {
-  static const PadConsistentKinematicMap map = [] {
-    auto m = PadConsistentKinematicMap::load(models_dir());
-    if (!m.ok()) throw std::runtime_error(m.diagnostics.front().message);
-    return std::move(*m.value);
-  }();
-  return map;
-}
 
 struct MoveResult {
   PadExtremes extremes;

@@ -20,19 +20,11 @@ using plant_testing::exact_options;
 using plant_testing::load_profile;
 using plant_testing::make_plant;
 using plant_testing::models_dir;
+using plant_testing::pad_map;
 using plant_testing::PadExtremes;
 using plant_testing::TruthPd;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-const PadConsistentKinematicMap& pad_map() {
-  static const PadConsistentKinematicMap map = [] {
-    auto m = PadConsistentKinematicMap::load(models_dir());
-    if (!m.ok()) throw std::runtime_error(m.diagnostics.front().message);
-    return std::move(*m.value);
-  }();
-  return map;
-}
 
 /// The corners of the clinical posture box.
 std::vector<TrunkPosture> corners() {

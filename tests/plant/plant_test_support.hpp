@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include "dsl/plan/kinematic_map.hpp"
 #include "dsl/plan/pads.hpp"
 #include "dsl/plan/posture.hpp"
+#include "engine/plant/pad_consistent_kinematic_map.hpp"
 #include "engine/plant/simulated_orthosis.hpp"
 #include "engine/trajectory/joint_path_table.hpp"
 #include "engine/trajectory/segment_phase.hpp"
@@ -49,6 +51,17 @@ inline TrunkProfile load_profile(const std::string& name) {
   auto profile = load_named_trunk_profile(models_dir(), name);
   EXPECT_TRUE(profile.ok());
   return profile.ok() ? *profile.value : TrunkProfile{};
+}
+
+/// The map the plant tests follow, loaded once per test binary (it solves the arms' inverse
+/// kinematics on the MuJoCo model at load).
+inline const PadConsistentKinematicMap& pad_map() {
+  static const PadConsistentKinematicMap map = [] {
+    auto m = PadConsistentKinematicMap::load(models_dir());
+    if (!m.ok()) throw std::runtime_error(m.diagnostics.front().message);
+    return std::move(*m.value);
+  }();
+  return map;
 }
 
 /// Options for tests that need exact, repeatable dynamics.
