@@ -19,8 +19,8 @@ Command add_run_command(CLI::App& parent, const Context& context) {
                   "Body strapped to the simulated orthosis: none, soft, medium, firm (the "
                   "polyurethane dummies of the paper), volunteer1, volunteer2 (default medium)");
   cli->add_option("--controller", options->controller,
-                  "Controller: twisting (default), twisting-implicit, twisting-paper, pd, linear "
-                  "(models/controllers/)");
+                  "Controller: twisting (default), twisting-implicit, twisting-paper, "
+                  "twisting-paper-implicit, pd, linear (models/controllers/)");
   cli->add_option("--patient", options->patient,
                   "Patient profile (TOML, docs/patients.md): its limits apply and the session is "
                   "filed under its id");

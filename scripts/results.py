@@ -23,7 +23,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 
-CONTROLLERS = ["twisting", "twisting-implicit", "twisting-paper", "pd", "linear"]
+CONTROLLERS = ["twisting", "twisting-implicit", "twisting-paper", "twisting-paper-implicit",
+               "pd", "linear"]
 BODIES = ["none", "soft", "medium", "firm", "volunteer1", "volunteer2"]
 THERAPIES = ["examples/torso-rotation.dorsa", "examples/flexion-program.dorsa"]
 SEEDS = [1, 2]
@@ -522,8 +523,13 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
         out.extend(f"- {m}" for m in misses)
         out.append("")
 
-    implicit, explicit = "twisting-implicit", "twisting"
-    if implicit in controllers and explicit in controllers:
+    # Target 2, on two pairs: the default, and the published scheme, whose switching term is what
+    # moves the joints (so it is where the discretization's numerical chattering can show).
+    pairs = [("twisting-implicit", "twisting", "the default"),
+             ("twisting-paper-implicit", "twisting-paper", "the published scheme (eq. 30)")]
+    pair_summaries = []
+    for n, (implicit, explicit, label) in enumerate(
+            [p for p in pairs if p[0] in controllers and p[1] in controllers]):
         true_pp = ratios(cells, therapies, bodies, implicit, explicit, "hold_true_pp")
         true_norm = ratios(cells, therapies, bodies, implicit, explicit, "hold_true_norm")
         meas_pp = ratios(cells, therapies, bodies, implicit, explicit, "hold_pp")
@@ -531,20 +537,26 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
         judged = [r for r in true_pp + true_norm if r[4] is not None]
         ok = bool(judged) and all(r[4] <= IMPLICIT_CHATTER_RATIO for r in judged)
         over = [r for r in judged if r[4] > IMPLICIT_CHATTER_RATIO]
-        text = (f"**2. The implicit scheme at most half the explicit one's hold chattering, on the "
-                f"true angle** — {verdict(ok)}. `{implicit}` / `{explicit}` on the truth: joint "
-                f"peak-to-peak {ratio_range(true_pp)}, norm amplitude {ratio_range(true_norm)} "
-                f"(target ≤ {IMPLICIT_CHATTER_RATIO})")
+        unjudged = len({(r[0], r[1]) for r in true_pp if r[4] is None})
+        heading = ("2. The implicit scheme at most half the explicit one's hold chattering, on "
+                   "the true angle" if n == 0 else "2, continued")
+        text = (f"**{heading}: {label}** — {verdict(ok)}. `{implicit}` / `{explicit}` on the "
+                f"truth: joint peak-to-peak {ratio_range(true_pp)}, norm amplitude "
+                f"{ratio_range(true_norm)} (target ≤ {IMPLICIT_CHATTER_RATIO})")
         text += (f"; above {IMPLICIT_CHATTER_RATIO} in {len(over)} of {len(judged)} comparisons."
                  if over else ".")
+        if unjudged:
+            text += (f" {unjudged} therapy × body cells have no figure: a run of the pair "
+                     "stopped before its holds.")
         measured = [r[4] for r in meas_pp + meas_norm if r[4] is not None]
         alike = bool(measured) and all(0.8 <= x <= 1.25 for x in measured)
         text += (f" On the measured angle: peak-to-peak {ratio_range(meas_pp)}, norm amplitude "
-                 f"{ratio_range(meas_norm)}"
-                 + (", alike" if alike else "") + ". The measured figures are floored by the "
-                 "potentiometers' ADC: a joint resting between two counts reads a whole count "
-                 "peak to peak whatever the controller does, so the measured ratio understates "
-                 "any difference; the true angle is what the target is about.")
+                 f"{ratio_range(meas_norm)}" + (", alike" if alike else "") + ".")
+        if n == 0:
+            text += (" The measured figures are floored by the potentiometers' ADC: a joint "
+                     "resting between two counts reads a whole count peak to peak whatever the "
+                     "controller does, so the measured ratio understates any difference; the "
+                     "true angle is what the target is about.")
         median = sorted(r[4] for r in judged)[len(judged) // 2] if judged else None
         if median is not None:
             text += f" Median ratio on the truth {median:.2f}."
@@ -555,13 +567,16 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
                      "and noise acting through the terms both schemes share — as the single-joint "
                      "studies of [control.md](control.md) found with the ADC in the loop.")
         out.append(text + "\n")
-        summary.append(f"2. Implicit ≤ ½ explicit hold chattering on the true angle — "
-                       f"{verdict(ok)}: ratio {ratio_range(true_pp)} (joint peak-to-peak), "
-                       f"{ratio_range(true_norm)} (norm amplitude).")
+        pair_summaries.append(f"{verdict(ok)} for {label} (`{implicit}` / `{explicit}`: ratio "
+                              f"{ratio_range(true_pp)} joint peak-to-peak, "
+                              f"{ratio_range(true_norm)} norm amplitude)")
         out.extend(comparison_table([("true p-p (deg)", true_pp),
                                      ("true norm amplitude (deg)", true_norm),
                                      ("measured p-p (deg)", meas_pp)], implicit, explicit))
         out.append("")
+    if pair_summaries:
+        summary.append("2. Implicit ≤ ½ explicit hold chattering on the true angle — "
+                       + "; ".join(pair_summaries) + ".")
 
     if "pd" in controllers and default in controllers:
         max_rows = ratios(cells, therapies, bodies, default, "pd", "max_error")

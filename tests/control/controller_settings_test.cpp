@@ -59,7 +59,7 @@ Diagnostic first_error(const Result<ControllerSettings>& r) {
 TEST(ControllerSettings, EveryVariantLoads) {
   const std::vector<std::string> names = controller_names(kModels);
   EXPECT_EQ(names, (std::vector<std::string>{"linear", "pd", "twisting", "twisting-implicit",
-                                             "twisting-paper"}));
+                                             "twisting-paper", "twisting-paper-implicit"}));
   for (const std::string& name : names) {
     const Result<ControllerSettings> r = load_controller(kModels, name);
     ASSERT_TRUE(r.ok()) << name << ": " << (r.diagnostics.empty() ? "" : r.diagnostics[0].message);

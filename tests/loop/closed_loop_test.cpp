@@ -211,13 +211,67 @@ TEST(Controllers, EveryVariantRunsTheMediumDummysFlexionAndTwistingBeatsPd) {
         << name << ": " << describe(f.result.safety);
     EXPECT_LT(f.sink->max_pad_force_N(), kDefaultForceLimit_N) << name;
   }
-  for (const char* name : {"twisting", "twisting-implicit", "twisting-paper", "pd", "linear"})
+  for (const char* name : {"twisting", "twisting-implicit", "twisting-paper",
+                           "twisting-paper-implicit", "pd", "linear"})
     ASSERT_EQ(runs.count(name), 1u) << name << " missing from models/controllers/";
   // Fig. 11: twisting clearly better than PD, in the worst error and in every joint's RMS.
   const RecordingSink& twisting = *runs.at("twisting").sink;
   const RecordingSink& pd = *runs.at("pd").sink;
   EXPECT_LT(twisting.max_error_deg(), 0.75 * pd.max_error_deg());
   EXPECT_LT(worst_rms(twisting), 0.5 * worst_rms(pd));
+}
+
+// ---- implicit against explicit discretization (the target 2) ------------------------
+
+constexpr Movement kRotationHeld{"rotation_held",
+                                 "therapy \"rotation, held on each side\"\n"
+                                 "rotation left 18 deg in 6 s\n"
+                                 "hold 4 s\n"
+                                 "rotation right 18 deg in 12 s\n"
+                                 "hold 4 s\n"
+                                 "neutral in 6 s\n"};
+
+/// The largest peak-to-peak of a joint's true error (true angle − reference) inside the holds,
+/// each hold from its second second on (as sessions/metrics' hold chattering): what the control
+/// law does, not what the ADC shows.
+double hold_chattering_true_deg(const TraceSink& trace) {
+  double worst = 0.0;
+  const std::vector<TickTelemetry>& ticks = trace.ticks();
+  for (std::size_t i = 0; i < ticks.size();) {
+    if (!ticks[i].hold || !ticks[i].has_truth) {
+      ++i;
+      continue;
+    }
+    const std::int32_t segment = ticks[i].segment;
+    const double start_s = ticks[i].t_s;
+    JointVector low = JointVector::Constant(1e9), high = JointVector::Constant(-1e9);
+    for (; i < ticks.size() && ticks[i].hold && ticks[i].segment == segment; ++i) {
+      if (ticks[i].t_s < start_s + 1.0) continue;
+      const JointVector e = ticks[i].truth.angle_deg - ticks[i].reference_deg;
+      low = low.cwiseMin(e);
+      high = high.cwiseMax(e);
+    }
+    if ((high - low).minCoeff() >= 0.0) worst = std::max(worst, (high - low).maxCoeff());
+  }
+  return worst;
+}
+
+// The paper's claim: the implicit twisting and differentiator remove the explicit forms' numerical
+// chattering. It shows on the published scheme, whose switching term moves the joints: with the
+// same gains the implicit forms at most halve the holds' dither. (On the default, with switching
+// gains 33 times smaller, both dither at the ADC's and the PI action's floor: docs/results.md.)
+TEST(Controllers, TheImplicitFormsHalveThePublishedSchemesHoldChattering) {
+  const Figures explicit_run = run("medium", kRotationHeld, "twisting-paper", steady_resistance());
+  const Figures implicit_run =
+      run("medium", kRotationHeld, "twisting-paper-implicit", steady_resistance());
+  ASSERT_EQ(explicit_run.result.outcome, LoopOutcome::completed);
+  ASSERT_EQ(implicit_run.result.outcome, LoopOutcome::completed);
+  const double explicit_deg = hold_chattering_true_deg(*explicit_run.trace);
+  const double implicit_deg = hold_chattering_true_deg(*implicit_run.trace);
+  std::fprintf(stderr, "hold chattering (true p-p): explicit %.3f deg, implicit %.3f deg, %.2f\n",
+               explicit_deg, implicit_deg, implicit_deg / explicit_deg);
+  EXPECT_GT(explicit_deg, 1.0);  // the published explicit scheme dithers by degrees
+  EXPECT_LE(implicit_deg, 0.5 * explicit_deg);
 }
 
 // ---- a guarding volunteer: safety only ----------------------------------------------------------

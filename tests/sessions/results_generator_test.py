@@ -23,7 +23,8 @@ rotation left 6 deg in 4 s
 hold 3 s
 neutral in 4 s
 """
-CONTROLLERS = ["twisting", "twisting-implicit", "twisting-paper", "pd", "linear"]
+CONTROLLERS = ["twisting", "twisting-implicit", "twisting-paper", "twisting-paper-implicit", "pd",
+               "linear"]
 BODIES = ["soft", "volunteer1"]
 ARGS = None
 
@@ -112,8 +113,8 @@ class ResultsGenerator(unittest.TestCase):
 
     def test_runs_every_cell_and_exits_0(self):
         self.assertEqual(self.done.returncode, 0, self.done.stderr)
-        # 5 controllers × 2 bodies, and the volunteer guarding under every controller.
-        self.assertEqual(len(self.reports), 15, sorted(self.reports))
+        # Every controller × 2 bodies, and the volunteer guarding under every controller.
+        self.assertEqual(len(self.reports), 3 * len(CONTROLLERS), sorted(self.reports))
         self.assertIn("wrote", self.done.stderr)
 
     def test_document_has_its_parts(self):
@@ -196,11 +197,19 @@ class ResultsGenerator(unittest.TestCase):
         self.assertRegex(self.markdown, r"\*\*1\. [^\n]*\*\* — " + ("met" if ok else "\\*\\*MISSED"))
         worst = max(self.report("twisting", b)["max_abs_error_deg"] for b in BODIES)
         self.assertIn(f"Worst max settled error {worst:.3f}°", self.markdown)
-        # 2: implicit ≤ ½ explicit on the truth, both figures, every body.
-        ok = all(self.report("twisting-implicit", b)[k] <= 0.5 * self.report("twisting", b)[k]
-                 for b in BODIES for k in ("hold_true_peak_to_peak_max_deg",
-                                           "hold_true_norm_amplitude_max_deg"))
-        self.assertRegex(self.markdown, r"\*\*2\. [^\n]*\*\* — " + ("met" if ok else "\\*\\*MISSED"))
+        # 2: implicit ≤ ½ explicit on the truth, both figures, every body where both runs have
+        # them; for the default and for the published scheme, each its own verdict.
+        for implicit, explicit, label in (
+                ("twisting-implicit", "twisting", "the default"),
+                ("twisting-paper-implicit", "twisting-paper", "the published scheme (eq. 30)")):
+            pairs = [(self.report(implicit, b)[k], self.report(explicit, b)[k])
+                     for b in BODIES for k in ("hold_true_peak_to_peak_max_deg",
+                                               "hold_true_norm_amplitude_max_deg")]
+            judged = [(a, e) for a, e in pairs if a is not None and e]
+            ok = bool(judged) and all(a <= 0.5 * e for a, e in judged)
+            self.assertRegex(self.markdown,
+                             r"\*\*2(\. [^\n]*?|, continued): " + re.escape(label)
+                             + r"\*\* — " + ("met" if ok else "\\*\\*MISSED"))
         # 3: twisting's max and RMS errors at most 80 % of PD's on every body.
         ok = all(self.report("twisting", b)[k] <= 0.8 * self.report("pd", b)[k]
                  for b in BODIES for k in ("max_abs_error_deg", "rms_error_deg"))
