@@ -280,6 +280,19 @@ def guard_row(run):
         fmt(f.get("trunk"), 2)])
 
 
+def adc_steps_deg(models):
+    """Each joint's potentiometer count in degrees (models/sensors.toml), or {} if unreadable."""
+    import tomllib
+    try:
+        with open(Path(models or REPO / "models") / "sensors.toml", "rb") as f:
+            pot = tomllib.load(f)["potentiometer"]
+        counts = 2 ** pot["adc_bits"]
+        return {joint: pot["electrical_travel_deg"] / counts / turns
+                for joint, turns in pot["turns_per_joint_turn"].items()}
+    except (OSError, KeyError, ValueError, ZeroDivisionError):
+        return {}
+
+
 def verdict(ok):
     return "met" if ok else "**MISSED**"
 
@@ -601,6 +614,27 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
                 f"`pd`: max error {ratio_range(max_rows)}, RMS error {ratio_range(rms_rows)}.")
         if not_better:
             text += " Not clearly better: " + "; ".join(not_better) + "."
+            # Where the max does not separate them, say how close both are to the sensor's count.
+            steps = adc_steps_deg(args.models)
+            floor = []
+            for (t, b, va, vb, x_max, _) in max_rows:
+                if x_max is None or x_max <= CLEARLY_BETTER_RATIO:
+                    continue
+                therapy = next(k for k, title in therapies if title == t)
+                runs_of = {c: cells[(therapy, c, b, False)].worst_run("max_error")
+                           for c in (default, "pd")}
+                joints = {c: r.report.get("max_abs_error_joint") if r else None
+                          for c, r in runs_of.items()}
+                if all(j in steps for j in joints.values()):
+                    floor.append(f"{t}, {b}: `{default}` {fmt(va, 3)}° on {joints[default]} "
+                                 f"({va / steps[joints[default]]:.1f} counts of "
+                                 f"{steps[joints[default]]:.3f}°), `pd` {fmt(vb, 3)}° on "
+                                 f"{joints['pd']} ({vb / steps[joints['pd']]:.1f} counts)")
+            if floor:
+                text += (" In the potentiometers' counts, where the max was: " + "; ".join(floor)
+                         + f". A max of about two counts is the ADC's and its noise as much as "
+                         f"`{default}`'s; the RMS error, which averages them out, is the figure "
+                         "that separates the controllers there.")
         if "twisting-paper" in controllers:
             paper_rows = ratios(cells, therapies, bodies, "twisting-paper", "pd", "max_error")
             paper_cells = [c for key, c in cells.items()
