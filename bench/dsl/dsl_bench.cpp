@@ -67,6 +67,13 @@ const std::string& script_10k() {
   return text;
 }
 
+/// models/kinematic-map.toml, loaded once; nullptr if it does not load.
+const engine::LinearKinematicMap* shipped_map() {
+  static const auto map = engine::load_linear_kinematic_map(
+      std::filesystem::path(DORSA_SOURCE_DIR) / "models" / engine::kKinematicMapFileName);
+  return map.ok() ? &*map.value : nullptr;
+}
+
 void BM_Baseline_CountLines(benchmark::State& state) {
   const std::string& text = script_10k();
   for (auto _ : state)
@@ -89,13 +96,12 @@ void BM_Check_10kLines(benchmark::State& state) {
 BENCHMARK(BM_Check_10kLines)->Unit(benchmark::kMillisecond);
 
 void BM_Check_10kLines_WithKinematicMap(benchmark::State& state) {
-  const auto map = engine::load_linear_kinematic_map(std::filesystem::path(DORSA_SOURCE_DIR) /
-                                                     "models" / engine::kKinematicMapFileName);
-  if (!map.ok()) {
+  const engine::LinearKinematicMap* map = shipped_map();
+  if (map == nullptr) {
     state.SkipWithError("models/kinematic-map.toml does not load");
     return;
   }
-  const dsl::CheckOptions options{nullptr, &*map.value};
+  const dsl::CheckOptions options{nullptr, map};
   const std::string& text = script_10k();
   for (auto _ : state) {
     Result<Plan> r = dsl::check_script(text, "bench.dorsa", options);
@@ -107,13 +113,12 @@ BENCHMARK(BM_Check_10kLines_WithKinematicMap)->Unit(benchmark::kMillisecond);
 // The figure: parse + check + plan, i.e. up to the references of all 23 joints that
 // the engine follows (target < 50 ms).
 void BM_CheckAndPlan_10kLines(benchmark::State& state) {
-  const auto map = engine::load_linear_kinematic_map(std::filesystem::path(DORSA_SOURCE_DIR) /
-                                                     "models" / engine::kKinematicMapFileName);
-  if (!map.ok()) {
+  const engine::LinearKinematicMap* map = shipped_map();
+  if (map == nullptr) {
     state.SkipWithError("models/kinematic-map.toml does not load");
     return;
   }
-  const dsl::CheckOptions options{nullptr, &*map.value};
+  const dsl::CheckOptions options{nullptr, map};
   const std::string& text = script_10k();
   for (auto _ : state) {
     Result<Plan> plan = dsl::check_script(text, "bench.dorsa", options);
@@ -122,7 +127,7 @@ void BM_CheckAndPlan_10kLines(benchmark::State& state) {
       return;
     }
     Result<engine::ReferenceTrajectory> references =
-        engine::ReferenceTrajectory::build(*plan.value, *map.value);
+        engine::ReferenceTrajectory::build(*plan.value, *map);
     benchmark::DoNotOptimize(references);
   }
 }

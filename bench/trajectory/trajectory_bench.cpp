@@ -243,30 +243,10 @@ ReferenceTrajectory build(const Plan& plan, const KinematicMap& map) {
   return std::move(*result.value);
 }
 
-/// The control loop: ReferenceTrajectory::at with a cursor, t advancing by T = 0.01 s through a
-/// whole plan (segment changes included). The headline number.
-void BM_ReferenceCursor100Hz(benchmark::State& state) {
+/// ReferenceTrajectory::at with a cursor, t advancing by T = 0.01 s through a whole plan
+/// (segment changes included), as the control loop calls it.
+void run_at_100Hz(benchmark::State& state, const KinematicMap& map) {
   const Plan plan = therapy(64);
-  const ReferenceTrajectory reference = build(plan, shipped_map());
-  ReferenceCursor cursor;
-  ReferenceSample out;
-  long tick = 0;
-  const long ticks = static_cast<long>(plan.duration_s() / 0.01);
-  for (auto _ : state) {
-    reference.at(static_cast<double>(tick) * 0.01, cursor, out);
-    if (++tick == ticks) tick = 0;
-    benchmark::DoNotOptimize(out.position_deg.data());
-    benchmark::DoNotOptimize(out.velocity_deg_s.data());
-    benchmark::DoNotOptimize(out.acceleration_deg_s2.data());
-    benchmark::ClobberMemory();
-  }
-}
-BENCHMARK(BM_ReferenceCursor100Hz);
-
-/// The same loop over a non-affine map's tables.
-void BM_ReferenceCursor100HzTabulated(benchmark::State& state) {
-  const Plan plan = therapy(64);
-  const NonAffine map(shipped_map());
   const ReferenceTrajectory reference = build(plan, map);
   ReferenceCursor cursor;
   ReferenceSample out;
@@ -280,6 +260,17 @@ void BM_ReferenceCursor100HzTabulated(benchmark::State& state) {
     benchmark::DoNotOptimize(out.acceleration_deg_s2.data());
     benchmark::ClobberMemory();
   }
+}
+
+/// The control loop on the shipped (linear) map. The headline number.
+void BM_ReferenceCursor100Hz(benchmark::State& state) {
+  run_at_100Hz(state, shipped_map());
+}
+BENCHMARK(BM_ReferenceCursor100Hz);
+
+/// The same loop over a non-affine map's tables.
+void BM_ReferenceCursor100HzTabulated(benchmark::State& state) {
+  run_at_100Hz(state, NonAffine(shipped_map()));
 }
 BENCHMARK(BM_ReferenceCursor100HzTabulated);
 
