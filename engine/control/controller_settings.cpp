@@ -295,7 +295,7 @@ void Parser::check_joint(const Settings& s, const std::array<Where, kGainCount>&
                       "r1 − r2 > C, eq. 12 and ERRATA)",
                       s.r1_duty, s.r2_duty));
   if (twisting && s.r1_duty + s.r2_duty >= 1.0)
-    error(where[kR1], fmt::format("r1_duty + r2_duty = {} leaves nothing of the duty range for "
+    error(where[kR1], fmt::format("r1_duty + r2_duty = {:.6g} leaves nothing of the duty range for "
                                   "the model terms: it must stay below 1",
                                   s.r1_duty + s.r2_duty));
   if (s.ki_per_s2 > 0.0 && !(s.integral_limit_duty > 0.0))
@@ -305,7 +305,8 @@ void Parser::check_joint(const Settings& s, const std::array<Where, kGainCount>&
                       where[kIntegralLimit].table, s.ki_per_s2));
   if (s.rate_estimator == RateEstimator::super_twisting && !s.differentiator_feed && twisting &&
       !(s.lipschitz_duty > s.r1_duty + s.r2_duty))
-    error(where[kL], fmt::format("L_duty = {} must exceed r1_duty + r2_duty = {}: the pure "
+    // {:.6g}: a sum of two decimal fractions is rarely one (0.006 + 0.003 = 0.009000000000000001).
+    error(where[kL], fmt::format("L_duty = {} must exceed r1_duty + r2_duty = {:.6g}: the pure "
                                  "differentiator (known_input = false) must bound the whole "
                                  "error acceleration, L > r1 + r2 + C (ERRATA)",
                                  s.lipschitz_duty, s.r1_duty + s.r2_duty));

@@ -250,6 +250,16 @@ TEST(ControllerSettings, GroupAndJointOverrides) {
   EXPECT_EQ(j[arm_joint_index(2, 3)].ki_per_s2, 100.0);
 }
 
+TEST(ControllerSettings, ThePureDifferentiatorMustBoundTheTwistingsAcceleration) {
+  std::string text = kValid;
+  text.replace(text.find("known_input = true"), 18, "known_input = false");
+  const Diagnostic d = first_error(parse(text));
+  // The sum as written, not as binary floating point adds it (0.009000000000000001).
+  EXPECT_NE(d.message.find("L_duty = 0.003 must exceed r1_duty + r2_duty = 0.009: the pure"),
+            std::string::npos)
+      << d.message;
+}
+
 TEST(ControllerSettings, OverrideErrorsPointAtTheOverride) {
   Diagnostic d = first_error(parse(kValid + "[groups.arms]\nr2_duty = 0.01\n"));
   EXPECT_EQ(d.line, 21u);
