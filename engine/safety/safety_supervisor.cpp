@@ -27,6 +27,11 @@ std::string_view describe(const SafetyAssessment& a, std::span<char> buffer) {
     case SafetyReason::pad_force:
       return put(buffer, "pad {} ({}) {:.1f} N, limit {:.1f} N", a.index + 1, pad_name(a.index),
                  a.value, a.limit);
+    case SafetyReason::force_hold_expired:
+      return put(buffer,
+                 "pad {} ({}) still {:.1f} N after {:.1f} s of force hold; the therapy resumes "
+                 "only once every pad is below {:.1f} N",
+                 a.index + 1, pad_name(a.index), a.value, a.held_s, a.limit);
     case SafetyReason::tracking_error:
       return put(buffer, "{} {:.2f} deg from its reference (at most {:.2f})", kJointNames[a.index],
                  a.value, a.limit);
@@ -109,8 +114,12 @@ SafetyAssessment SafetySupervisor::assess(const SensorFrame& frame,
   if (holding_) {
     hold_elapsed_s_ += dt_s;
     if (hold_elapsed_s_ > settings_.max_force_hold_s)
-      return {SafetyAction::stop, SafetyReason::pad_force, worst,
-              std::abs(frame.pad_force_N[worst]), force_limit_N[worst]};
+      return {SafetyAction::stop,
+              SafetyReason::force_hold_expired,
+              worst,
+              std::abs(frame.pad_force_N[worst]),
+              force_limit_N[worst] * settings_.force_resume_fraction,
+              hold_elapsed_s_};
     return {SafetyAction::hold, SafetyReason::pad_force, worst, std::abs(frame.pad_force_N[worst]),
             force_limit_N[worst]};
   }

@@ -34,12 +34,14 @@ enum class SafetyAction : std::uint8_t {
 
 enum class SafetyReason : std::uint8_t {
   none,
-  pad_force,        ///< a pad's force above its admissible limit (paper §2.3, F⁺_ext)
-  tracking_error,   ///< a joint far from its reference: blocked, slipping or colliding
-  joint_range,      ///< a joint read beyond its mechanical limit
-  stale_sensors,    ///< no new sensor frame for too long
-  invalid_reading,  ///< a reading that is not a number
-  plant_fault,      ///< the plant or device reported a fault
+  pad_force,           ///< a pad's force above its admissible limit (paper §2.3, F⁺_ext)
+  force_hold_expired,  ///< a force hold that did not relieve the pads within max_force_hold_s
+                       ///< (`limit`: the resume threshold the pad did not fall below)
+  tracking_error,      ///< a joint far from its reference: blocked, slipping or colliding
+  joint_range,         ///< a joint read beyond its mechanical limit
+  stale_sensors,       ///< no new sensor frame for too long
+  invalid_reading,     ///< a reading that is not a number
+  plant_fault,         ///< the plant or device reported a fault
 };
 
 struct SafetyAssessment {
@@ -48,6 +50,7 @@ struct SafetyAssessment {
   std::size_t index = 0;  ///< the joint or pad concerned
   double value = 0.0;     ///< what was read
   double limit = 0.0;     ///< what it was judged against
+  double held_s = 0.0;    ///< force_hold_expired: how long the therapy was held
 };
 
 /// Human-readable one-liner for the event log, e.g. "pad 3 (abdomen_left) 61.2 N, limit 60.0 N".

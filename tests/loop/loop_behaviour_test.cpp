@@ -351,11 +351,16 @@ TEST(LoopBehaviour, AForceHoldThatLastsTooLongStopsTheTherapy) {
   const SafetySettings safety = shipped_safety_settings();
 
   EXPECT_EQ(result.outcome, LoopOutcome::safety_stop);
-  EXPECT_EQ(result.safety.reason, SafetyReason::pad_force);
+  EXPECT_EQ(result.safety.reason, SafetyReason::force_hold_expired);
   EXPECT_EQ(result.safety.index, 4u);
   const auto stops = rig.sink.events(LoopEventKind::safety_stop);
   ASSERT_EQ(stops.size(), 1u);
   EXPECT_NEAR(stops[0].t_s, 1.0 + T + safety.max_force_hold_s, 2 * T);
+  // Why it stopped below the limit it held at: the hold did not relieve the pad.
+  EXPECT_NE(stops[0].message.find("pad 5 (hip_left) still 55.0 N after 10.0 s of force hold; the "
+                                  "therapy resumes only once every pad is below"),
+            std::string::npos)
+      << stops[0].message;
   expect_stopped_from(rig.sink, stops[0].t_s);
   expect_drive_cut_from(rig.plant, stops[0].t_s);
 }

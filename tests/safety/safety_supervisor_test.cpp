@@ -53,7 +53,16 @@ TEST_F(SupervisorTest, StopsWhenAForceHoldLastsTooLong) {
   for (int i = 0; i < ticks - 1; ++i)
     ASSERT_EQ(tick().action, SafetyAction::hold) << i;
   EXPECT_EQ(tick().action, SafetyAction::hold);
-  EXPECT_EQ(tick().action, SafetyAction::stop);
+  const SafetyAssessment stopped = tick();
+  EXPECT_EQ(stopped.action, SafetyAction::stop);
+  EXPECT_EQ(stopped.reason, SafetyReason::force_hold_expired);
+  EXPECT_EQ(stopped.index, 0u);
+  EXPECT_DOUBLE_EQ(stopped.value, 55.0);
+  EXPECT_NEAR(stopped.held_s, settings_.max_force_hold_s + 0.01, 1e-9);
+  EXPECT_DOUBLE_EQ(stopped.limit, 50.0 * settings_.force_resume_fraction);  // had to fall below
+  EXPECT_EQ(describe(stopped),
+            "pad 1 (shoulder_left) still 55.0 N after 10.0 s of force hold; the therapy resumes "
+            "only once every pad is below 40.0 N");
 }
 
 TEST_F(SupervisorTest, StopsAtOnceFarAboveTheLimit) {
