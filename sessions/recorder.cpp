@@ -313,7 +313,9 @@ bool SessionRecorder::Impl::drain_events() {
 
 void SessionRecorder::Impl::write_event_line(double t_s, std::string_view kind,
                                              std::string_view message, json details) {
-  const json line{{"t", t_s},
+  // Session time to the microsecond: t = k·T is exact only in decimal (1708 × 0.01 is
+  // 17.080000000000002 in binary), and the log is read by people.
+  const json line{{"t", std::round(t_s * 1e6) / 1e6},
                   {"wall_utc", utc_iso8601(std::chrono::system_clock::now())},
                   {"kind", kind},
                   {"message", message},
