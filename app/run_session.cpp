@@ -3,7 +3,9 @@
 #include <atomic>
 #include <ctime>
 #include <ostream>
+#include <string_view>
 #include <thread>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 #include "app/exit_codes.hpp"
 #include "app/inputs.hpp"
 #include "app/session_sink.hpp"
+#include "dsl/plan/closest_word.hpp"
 #include "engine/control/controller_settings.hpp"
 #include "engine/loop/simulation.hpp"
 #include "engine/plant/pad_consistent_kinematic_map.hpp"
@@ -92,13 +95,14 @@ int exit_code(engine::LoopOutcome outcome) {
   return kExitInternal;
 }
 
-/// A name that must be one of `known`, or a usage error listing them.
-bool known_name(const std::string& what, const std::string& name,
+/// A name that must be one of `known`, or a usage error listing them (and the likeliest).
+bool known_name(std::string_view what, std::string_view plural, const std::string& name,
                 const std::vector<std::string>& known, std::ostream& err) {
   for (const std::string& k : known)
     if (k == name) return true;
-  err << "dorsa: unknown " << what << " '" << name << "'; the " << what
-      << "s are: " << fmt::format("{}", fmt::join(known, ", ")) << '\n';
+  const std::vector<std::string_view> names(known.begin(), known.end());
+  err << "dorsa: unknown " << what << " '" << name << "'" << did_you_mean(name, names, '\'')
+      << " (the " << plural << " are: " << fmt::format("{}", fmt::join(known, ", ")) << ")\n";
   return false;
 }
 
@@ -126,8 +130,9 @@ int run_simulated_session(const RunOptions& options, const Context& context) {
   std::ostream& err = *context.err;
   const std::filesystem::path& models = context.models_dir;
 
-  if (!known_name("dummy", options.body, engine::trunk_profile_names(models), err) ||
-      !known_name("controller", options.controller, engine::controller_names(models), err))
+  if (!known_name("dummy", "bodies", options.body, engine::trunk_profile_names(models), err) ||
+      !known_name("controller", "controllers", options.controller, engine::controller_names(models),
+                  err))
     return kExitUsage;
 
   const Loaded<std::optional<PatientProfile>> patient = load_patient(options.patient, err);

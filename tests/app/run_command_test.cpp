@@ -148,8 +148,12 @@ TEST_F(RunCommand, BadArgumentsGiveClearErrors) {
   };
   const std::vector<Case> cases{
       {{"run", good}, 2, "--sim"},
-      {{"run", good, "--sim", "--dummy", "mediun"}, 2, "unknown dummy 'mediun'"},
-      {{"run", good, "--sim", "--controller", "twistng"}, 2, "unknown controller 'twistng'"},
+      {{"run", good, "--sim", "--dummy", "mediun"},
+       2,
+       "unknown dummy 'mediun'; did you mean 'medium'? (the bodies are: "},
+      {{"run", good, "--sim", "--controller", "twistng"},
+       2,
+       "unknown controller 'twistng'; did you mean 'twisting'?"},
       {{"run", (dir_ / "missing.dorsa").string(), "--sim"}, 2, "cannot read"},
       {{"run", dir_.string(), "--sim"}, 2, "cannot read"},
       {{"run", good, "--sim", "--patient", (dir_ / "nobody.toml").string()}, 2, "cannot read"},
