@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <ostream>
+#include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
+#include "dsl/plan/closest_word.hpp"
 #include "sessions/metrics.hpp"
 
 namespace dorsa::sessions {
@@ -18,9 +21,14 @@ Status export_csv(const Session& session, const ExportOptions& options, std::ost
   } else {
     for (const std::string& name : options.columns) {
       const auto id = schema.find(name);
-      if (!id)
-        return Status::failure(
-            fmt::format("{}: no telemetry column named {}", session.folder().string(), name));
+      if (!id) {
+        std::vector<std::string_view> names;
+        for (const auto& column : schema.columns())
+          names.push_back(column.name);
+        return Status::failure(fmt::format("{}: no telemetry column named {}{}",
+                                           session.folder().string(), name,
+                                           did_you_mean(name, names)));
+      }
       selected.push_back(*id);
     }
   }

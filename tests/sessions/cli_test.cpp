@@ -37,7 +37,8 @@ std::string quote(const std::string& s) {
 }
 
 /// Runs dorsa with `args` (and DORSA_HOME=`home` when given) in a shell.
-Finished dorsa(const TempDir& tmp, const std::vector<std::string>& args, const fs::path& home = {}) {
+Finished dorsa(const TempDir& tmp, const std::vector<std::string>& args,
+               const fs::path& home = {}) {
   std::string command = home.empty() ? "env -u DORSA_HOME " : "env DORSA_HOME=" + quote(home) + " ";
   command += quote(DORSA_BINARY);
   for (const std::string& a : args)
@@ -188,6 +189,10 @@ TEST_F(Cli, ExportWritesCsvToStdoutOrAPrivateFile) {
   run = dorsa(io_, {"export", folder_.string(), "--csv", "-", "--columns", "t_s,nope"});
   EXPECT_EQ(run.status, 2);
   EXPECT_NE(run.err.find("no telemetry column named nope"), std::string::npos) << run.err;
+  run = dorsa(io_, {"export", folder_.string(), "--csv", "-", "--columns", "t_z"});
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.err.find("no telemetry column named t_z; did you mean `t_s`?"), std::string::npos)
+      << run.err;
   run = dorsa(io_, {"export", folder_.string(), "--csv", "/nonexistent/dir/x.csv"});
   EXPECT_EQ(run.status, 2);
   EXPECT_NE(run.err.find("cannot create"), std::string::npos) << run.err;
