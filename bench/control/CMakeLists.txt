@@ -2,4 +2,4 @@
 # models/controllers/, alone and with the references' evaluation.
 dorsa_add_bench(control_bench
   SOURCES control_bench.cpp
-  LIBS dorsa_engine_control dorsa_engine_trajectory)
+  LIBS dorsa_engine_control dorsa_engine_trajectory dorsa_engine_plant)

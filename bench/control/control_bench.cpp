@@ -23,6 +23,7 @@
 #include "dsl/plan/plan.hpp"
 #include "engine/control/controller_set.hpp"
 #include "engine/control/controller_settings.hpp"
+#include "engine/plant/joint_motors.hpp"
 #include "engine/trajectory/linear_kinematic_map.hpp"
 #include "engine/trajectory/reference_trajectory.hpp"
 
@@ -33,24 +34,14 @@ const std::filesystem::path kModels = std::filesystem::path(DORSA_SOURCE_DIR) / 
 constexpr double kT = 0.01;
 constexpr std::size_t kErrorRows = 256;  // a power of two: the index wraps with a mask
 
-/// The orthosis's two motor classes (models/motors.toml).
-ControllerSet::Motors motors() {
-  DcMotor column;
-  column.gear_ratio = 300.0;
-  column.gear_efficiency = 0.70;
-  column.torque_constant_N_m_per_A = 0.0235;
-  column.back_emf_V_s_per_rad = 0.0235;
-  column.resistance_ohm = 2.3;
-  DcMotor arm;
-  arm.gear_ratio = 200.0;
-  arm.gear_efficiency = 0.70;
-  arm.torque_constant_N_m_per_A = 0.020;
-  arm.back_emf_V_s_per_rad = 0.020;
-  arm.resistance_ohm = 7.5;
-  ControllerSet::Motors m;
-  for (std::size_t i = 0; i < kJointCount; ++i)
-    m[i] = is_column_joint(i) ? column : arm;
-  return m;
+/// The orthosis's motors as shipped (models/motors.toml): the gains scale by them.
+const ControllerSet::Motors& motors() {
+  static const ControllerSet::Motors shipped = [] {
+    auto m = load_joint_motors(kModels / kMotorsFile);
+    if (!m.ok()) throw std::runtime_error(m.diagnostics.at(0).message);
+    return *m.value;
+  }();
+  return shipped;
 }
 
 /// A flexion of 40° over 16 s, a 3 s hold and the return, as the probe's run.
