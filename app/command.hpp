@@ -30,5 +30,6 @@ Command add_export_command(CLI::App& parent, const Context& context);
 Command add_differentiate_command(CLI::App& parent, const Context& context);
 Command add_run_command(CLI::App& parent, const Context& context);
 Command add_demo_command(CLI::App& parent, const Context& context);
+Command add_console_command(CLI::App& parent, const Context& context);
 
 }  // namespace dorsa::app

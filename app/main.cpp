@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
       add_sessions_command(cli, context),
       add_export_command(cli, context),
       add_differentiate_command(cli, context),
+      add_console_command(cli, context),
   };
   // clang-format on
 

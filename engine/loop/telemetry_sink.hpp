@@ -18,6 +18,7 @@ enum class LoopMode : std::int32_t { run = 0, paused = 1, stopping = 2, stopped 
 /// One tick, as recorded.
 struct TickTelemetry {
   double t_s = 0.0;           ///< session time since the first tick
+  double plan_time_s = 0.0;   ///< how far into the plan (slows and halts with pauses and stops)
   std::int32_t segment = -1;  ///< plan segment index, −1 outside the plan
   LoopMode mode = LoopMode::run;
   bool hold = false;  ///< inside a hold segment

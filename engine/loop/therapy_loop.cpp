@@ -227,6 +227,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     last_segment = segment;
 
     tick.t_s = t_s;
+    tick.plan_time_s = clock.plan_time_s();
     tick.segment = segment;
     tick.mode = phase == Phase::cut                                ? LoopMode::stopped
                 : phase == Phase::stopping                         ? LoopMode::stopping

@@ -1,0 +1,220 @@
+#include "app/prepared_run.hpp"
+
+#include <algorithm>
+#include <ostream>
+#include <string_view>
+#include <vector>
+
+#include <fmt/format.h>
+#include <pthread.h>
+#include <sched.h>
+
+#include "app/exit_codes.hpp"
+#include "app/inputs.hpp"
+#include "app/session_sink.hpp"
+#include "dsl/plan/closest_word.hpp"
+#include "engine/control/controller_settings.hpp"
+#include "engine/plant/trunk_profile.hpp"
+#include "sessions/session_paths.hpp"
+
+namespace dorsa::app {
+namespace {
+
+/// A name that must be one of `known`, or a usage error listing them (and the likeliest).
+bool known_name(std::string_view what, std::string_view plural, const std::string& name,
+                const std::vector<std::string>& known, std::ostream& err) {
+  for (const std::string& k : known)
+    if (k == name) return true;
+  const std::vector<std::string_view> names(known.begin(), known.end());
+  err << "dorsa: unknown " << what << " '" << name << "'" << did_you_mean(name, names, '\'')
+      << " (the " << plural << " are: " << fmt::format("{}", fmt::join(known, ", ")) << ")\n";
+  return false;
+}
+
+/// Forwards every tick to the session first, then to a second sink: the session's record never
+/// depends on what the other does with it.
+class TeeSink final : public engine::TelemetrySink {
+ public:
+  TeeSink(engine::TelemetrySink& first, engine::TelemetrySink* second)
+      : first_(first), second_(second) {}
+  void record(const engine::TickTelemetry& tick) noexcept override {
+    first_.record(tick);
+    if (second_) second_->record(tick);
+  }
+  void event(double t_s, engine::LoopEventKind kind, std::string_view message) noexcept override {
+    first_.event(t_s, kind, message);
+    if (second_) second_->event(t_s, kind, message);
+  }
+
+ private:
+  engine::TelemetrySink& first_;
+  engine::TelemetrySink* second_;
+};
+
+}  // namespace
+
+sessions::Outcome session_outcome(engine::LoopOutcome outcome) {
+  switch (outcome) {
+    case engine::LoopOutcome::completed:
+      return sessions::Outcome::completed;
+    case engine::LoopOutcome::stopped:
+      return sessions::Outcome::stopped;
+    case engine::LoopOutcome::safety_stop:
+      return sessions::Outcome::safety_stop;
+    case engine::LoopOutcome::fault:
+      return sessions::Outcome::fault;
+  }
+  return sessions::Outcome::failed;
+}
+
+int exit_code(engine::LoopOutcome outcome) {
+  switch (outcome) {
+    case engine::LoopOutcome::completed:
+      return kExitOk;
+    case engine::LoopOutcome::stopped:
+      return kExitStopped;
+    case engine::LoopOutcome::safety_stop:
+      return kExitSafetyStop;
+    case engine::LoopOutcome::fault:
+      return kExitFault;
+  }
+  return kExitInternal;
+}
+
+nlohmann::json loop_summary(const engine::LoopResult& r) {
+  nlohmann::json summary{{"loop_outcome", std::string(engine::outcome_name(r.outcome))},
+                         {"emergency_stop", r.emergency},
+                         {"plan_time_s", r.plan_time_s},
+                         {"ticks", r.ticks},
+                         {"saturated_ticks", r.saturated_ticks},
+                         {"pace",
+                          {{"realtime", r.pace.ticks > 0 && r.pace.max_jitter_s > 0.0},
+                           {"overruns", r.pace.overruns},
+                           {"max_jitter_s", r.pace.max_jitter_s},
+                           {"mean_jitter_s", r.pace.mean_jitter_s},
+                           {"max_work_s", r.pace.max_work_s}}}};
+  if (r.outcome == engine::LoopOutcome::safety_stop || r.outcome == engine::LoopOutcome::fault)
+    summary["stopped_because"] = engine::describe(r.safety);
+  return summary;
+}
+
+std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, const Context& context,
+                                                  std::ostream& err, int& exit_code) {
+  const std::filesystem::path& models = context.models_dir;
+  exit_code = kExitUsage;
+  if (!known_name("dummy", "bodies", options.body, engine::trunk_profile_names(models), err) ||
+      !known_name("controller", "controllers", options.controller, engine::controller_names(models),
+                  err))
+    return nullptr;
+
+  std::unique_ptr<PreparedRun> run(new PreparedRun);
+  run->options_ = options;
+
+  Loaded<std::optional<PatientProfile>> patient = load_patient(options.patient, err);
+  if (!patient) {
+    exit_code = patient.exit_code;
+    return nullptr;
+  }
+  run->patient_ = std::move(*patient.value);
+
+  Result<engine::PadConsistentKinematicMap> map = engine::PadConsistentKinematicMap::load(models);
+  dsl::render(err, map.diagnostics, "");
+  if (!map.ok()) {
+    exit_code = kExitInvalidInput;
+    return nullptr;
+  }
+  run->map_.emplace(std::move(*map.value));
+
+  Loaded<CheckedScript> script =
+      load_script(options.script, dsl::CheckOptions{run->patient(), &*run->map_}, err);
+  if (!script) {
+    exit_code = script.exit_code;
+    return nullptr;
+  }
+  run->script_text_ = std::move(script.value->text);
+
+  engine::SimulationSpec spec;
+  spec.models_dir = models;
+  spec.body = options.body;
+  spec.controller = options.controller;
+  spec.plant = options.unperturbed ? engine::PlantOptions::unperturbed(options.seed)
+                                   : engine::PlantOptions{};
+  spec.plant.seed = options.seed;
+  spec.plant.guarding = !options.no_guarding;
+  Result<std::unique_ptr<engine::Simulation>> simulation =
+      engine::Simulation::prepare(script.value->plan, *run->map_, spec);
+  dsl::render(err, simulation.diagnostics, run->script_text_);
+  if (!simulation.ok()) {
+    exit_code = kExitInvalidInput;
+    return nullptr;
+  }
+  run->simulation_ = std::move(*simulation.value);
+  exit_code = kExitOk;
+  return run;
+}
+
+bool PreparedRun::start_recording(std::ostream& err) {
+  const engine::Simulation& sim = *simulation_;
+  sessions::SessionInfo info;
+  info.software_version = DORSA_VERSION;
+  info.therapy = sim.plan().name;
+  info.script_path = options_.script;
+  info.script_text = script_text_;
+  info.patient_id = patient_ ? patient_->id : "";
+  info.plant = "sim";
+  info.plant_model = options_.body;
+  info.controller = options_.controller;
+  info.controller_settings = {{"name", sim.controllers().name()},
+                              {"description", sim.controllers().settings().description},
+                              {"file", sim.controllers().settings().text}};
+  info.seed = options_.seed;
+  info.control_period_s = sim.spec().period_s;
+  const std::filesystem::path root = options_.sessions_root.empty()
+                                         ? sessions::default_sessions_root()
+                                         : std::filesystem::path(options_.sessions_root);
+  if (const sessions::Status s = sessions::SessionRecorder::create(
+          root, info, sessions::standard_columns({.simulation_truth = true}), {}, recorder_);
+      !s.ok()) {
+    err << "dorsa: cannot record the session under '" << root.string() << "': " << s.error << '\n';
+    return false;
+  }
+  return true;
+}
+
+engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
+                                    engine::TelemetrySink* also) {
+  SessionSink session(*recorder_);
+  TeeSink sink(session, also);
+  engine::LoopSettings settings;
+  settings.realtime = options_.realtime;
+  if (settings.realtime) {
+    // Paced by the clock, the tick must win the CPU over anything else of ours (the console's
+    // drawing) and of the machine's: a real-time priority where the system grants one (root or
+    // CAP_SYS_NICE); otherwise the thread stays as it is, and the pace statistics say how it went.
+    sched_param priority{};
+    priority.sched_priority = std::min(50, sched_get_priority_max(SCHED_FIFO));
+    realtime_priority_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &priority) == 0;
+  }
+  return simulation_->run(sink, commands, settings);
+}
+
+bool PreparedRun::finish(const engine::LoopResult& result, std::ostream& err) {
+  nlohmann::json summary = loop_summary(result);
+  if (options_.realtime) summary["pace"]["realtime_priority"] = realtime_priority_;
+  const sessions::Status finished = recorder_->finish(
+      {session_outcome(result.outcome), result.pace.overruns, std::move(summary)});
+  if (!finished.ok())
+    err << "dorsa: the session could not be closed properly: " << finished.error << '\n';
+  return finished.ok();
+}
+
+void PreparedRun::note(double t_s, std::string_view kind, std::string_view message,
+                       std::string_view details_json) {
+  if (recorder_) recorder_->event(t_s, kind, message, details_json);
+}
+
+std::filesystem::path PreparedRun::folder() const {
+  return recorder_ ? recorder_->folder() : std::filesystem::path{};
+}
+
+}  // namespace dorsa::app
