@@ -241,7 +241,7 @@ TEST_F(Catalog, AScriptWithAnErrorShowsItsDiagnosticAsDorsaCheckDoes) {
   const TherapyCheck check = check_therapy(bad, nullptr, nullptr);
   EXPECT_TRUE(check.readable);
   EXPECT_FALSE(check.ok);
-  EXPECT_NE(check.diagnostics.find(bad.string() + ":3:1: error:"), std::string::npos)
+  EXPECT_NE(check.diagnostics.find("bad.dorsa:3:1: error:"), std::string::npos)
       << check.diagnostics;
   EXPECT_NE(check.diagnostics.find("flexon 10 deg in 4 s\n"), std::string::npos);
   EXPECT_NE(check.diagnostics.find("^"), std::string::npos);
