@@ -198,7 +198,16 @@ TEST_F(Console, At80x24ATherapyRunsPausesResumesAndEmergencyStopsAndTheSessionSa
   EXPECT_EQ(left1, left2) << "plan time went on while paused";
   tmux_->keys({"Space"});
   ASSERT_TRUE(tmux_->wait_for(R"(● RUN )")) << tmux_->last();
-  tmux_->keys({"e"});
+  // q asks first while a therapy runs; n stays, and the therapy goes on.
+  tmux_->keys({"q"});
+  ASSERT_TRUE(tmux_->wait_for("Leave the console\\?")) << tmux_->last();
+  tmux_->keys({"n"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN )")) << tmux_->last();
+  EXPECT_EQ(tmux_->last().find("Leave the console?"), std::string::npos);
+  // The emergency stop works inside the dialog too.
+  tmux_->keys({"q"});
+  ASSERT_TRUE(tmux_->wait_for("Leave the console\\?")) << tmux_->last();
+  tmux_->keys({"Escape"});
   ASSERT_TRUE(tmux_->wait_for(R"(● STOPPED)")) << tmux_->last();
   ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();
   EXPECT_NE(tmux_->last().find("emergency stop: drive cut"), std::string::npos) << tmux_->last();
