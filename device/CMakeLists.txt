@@ -1,0 +1,23 @@
+# dorsa_device_codec: the wire format alone (no engine), what the firmware would hold and the
+# fuzzer exercises; dorsa_device: the serial line, the host's link and the emulated master.
+add_library(dorsa_device_codec STATIC
+  codec/cobs.cpp
+  codec/frame_codec.cpp
+  codec/messages.cpp
+)
+target_include_directories(dorsa_device_codec PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dorsa_device_codec PUBLIC dorsa_plan PRIVATE dorsa_warnings)
+
+if(NOT DORSA_FUZZ)
+  add_library(dorsa_device STATIC
+    serial/serial_port.cpp
+    serial/pseudo_terminal.cpp
+    link/master_link.cpp
+    link/device_run.cpp
+    master/master_emulator.cpp
+  )
+  target_include_directories(dorsa_device PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(dorsa_device
+    PUBLIC dorsa_device_codec dorsa_engine_loop
+    PRIVATE fmt::fmt util dorsa_warnings)
+endif()
