@@ -31,6 +31,7 @@ void Pacer::start() {
   tick_ = 0;
   jitter_sum_s_ = 0.0;
   statistics_ = {};
+  jitter_histogram_.fill(0);
 }
 
 void Pacer::wait_for_next_tick() {
@@ -44,10 +45,34 @@ void Pacer::wait_for_next_tick() {
   wake_s_ = seconds_since(origin_);
   const double jitter = realtime_ ? std::max(0.0, wake_s_ - deadline_s) : 0.0;
   jitter_sum_s_ += jitter;
+  if (realtime_)
+    ++jitter_histogram_[std::min(jitter_histogram_.size() - 1,
+                                 static_cast<std::size_t>(jitter / kBin_s))];
   statistics_.max_jitter_s = std::max(statistics_.max_jitter_s, jitter);
   ++tick_;
   statistics_.ticks = tick_;
   statistics_.mean_jitter_s = jitter_sum_s_ / static_cast<double>(tick_);
+}
+
+PaceStatistics Pacer::summary() const {
+  PaceStatistics s = statistics_;
+  std::uint64_t total = 0;
+  for (const std::uint32_t n : jitter_histogram_)
+    total += n;
+  if (total == 0) return s;
+  const auto percentile = [&](double q) {
+    const auto rank = static_cast<std::uint64_t>(q * static_cast<double>(total - 1));
+    std::uint64_t seen = 0;
+    for (std::size_t bin = 0; bin < jitter_histogram_.size(); ++bin) {
+      seen += jitter_histogram_[bin];
+      if (seen > rank)  // the bin's upper edge: a conservative figure
+        return std::min(static_cast<double>(bin + 1) * kBin_s, s.max_jitter_s);
+    }
+    return s.max_jitter_s;
+  };
+  s.p50_jitter_s = percentile(0.50);
+  s.p99_jitter_s = percentile(0.99);
+  return s;
 }
 
 void Pacer::end_of_work() {

@@ -1,6 +1,7 @@
 // The two paces of the control loop: as fast as possible, and real time from an absolute clock.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <ctime>
 
@@ -12,8 +13,10 @@ struct PaceStatistics {
   std::uint64_t overruns = 0;  ///< ticks whose work ended after the next tick's deadline
   double max_jitter_s = 0.0;   ///< latest wake-up after the deadline
   double mean_jitter_s = 0.0;
-  double max_work_s = 0.0;   ///< longest time from wake-up to the end of a tick's work
-  double last_work_s = 0.0;  ///< the latest tick's
+  double p50_jitter_s = 0.0;  ///< median wake-up lateness (summary() only; 10 µs resolution)
+  double p99_jitter_s = 0.0;  ///< 99th percentile (summary() only)
+  double max_work_s = 0.0;    ///< longest time from wake-up to the end of a tick's work
+  double last_work_s = 0.0;   ///< the latest tick's
 };
 
 /// Paces ticks of period T on CLOCK_MONOTONIC with clock_nanosleep(TIMER_ABSTIME): deadlines are
@@ -31,6 +34,8 @@ class Pacer {
   void end_of_work();
 
   const PaceStatistics& statistics() const { return statistics_; }
+  /// The statistics with the jitter's percentiles, from a fixed histogram (no allocation).
+  PaceStatistics summary() const;
   bool realtime() const { return realtime_; }
 
  private:
@@ -41,6 +46,8 @@ class Pacer {
   double wake_s_ = 0.0;
   double jitter_sum_s_ = 0.0;
   PaceStatistics statistics_;
+  static constexpr double kBin_s = 10e-6;
+  std::array<std::uint32_t, 2001> jitter_histogram_{};  ///< 10 µs bins to 20 ms, then the rest
 };
 
 }  // namespace dorsa::engine

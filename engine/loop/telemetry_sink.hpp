@@ -47,6 +47,7 @@ enum class LoopEventKind : std::uint8_t {
   fault,
   overrun,
   complete,
+  link_lost,  ///< the link to the master controller was lost (a fault of its own kind)
 };
 
 std::string_view event_kind_name(LoopEventKind kind);

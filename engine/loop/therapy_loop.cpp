@@ -42,6 +42,8 @@ std::string_view outcome_name(LoopOutcome outcome) {
       return "safety_stop";
     case LoopOutcome::fault:
       return "fault";
+    case LoopOutcome::link_lost:
+      return "link_lost";
   }
   return "?";
 }
@@ -72,6 +74,8 @@ std::string_view event_kind_name(LoopEventKind kind) {
       return "overrun";
     case LoopEventKind::complete:
       return "complete";
+    case LoopEventKind::link_lost:
+      return "link_lost";
   }
   return "?";
 }
@@ -105,10 +109,11 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
   std::uint64_t reported_overruns = 0;
 
   const auto cut_drive = [&](LoopOutcome outcome, double t_s, LoopEventKind kind,
-                             std::string_view why) {
+                             std::string_view why, DriveStop how = DriveStop::cut) {
     phase = Phase::cut;
     result.outcome = outcome;
     parts.plant.actuate(zero_duty);  // a stop reaches the motors in the tick that decides it
+    parts.plant.stop_drive(how);
     parts.sink.event(t_s, kind, why);
   };
 
@@ -146,16 +151,23 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     const PadForces force_limit =
         current ? current->force_limit_N : uniform_pad_forces(kDefaultForceLimit_N);
 
+    // A plant that runs its own controllers answers an older reference than this tick's.
+    const JointVector* answered = parts.plant.answered_reference();
+    const JointVector& measured_against = answered ? *answered : reference.position_deg;
+
     if (phase != Phase::cut) {
       const SafetyAssessment judged =
-          parts.supervisor.assess(frame, reference.position_deg, force_limit, health, T);
+          parts.supervisor.assess(frame, measured_against, force_limit, health, T);
       switch (judged.action) {
         case SafetyAction::fault: {
           result.safety = judged;
           // The plant's own account of its fault (PlantHealth::detail) belongs in the event log.
           std::array<char, 160> reason{};
           const std::string_view why = describe(judged, reason);
-          cut_drive(LoopOutcome::fault, t_s, LoopEventKind::fault,
+          const bool link =
+              judged.reason == SafetyReason::plant_fault && health.fault == PlantFault::link;
+          cut_drive(link ? LoopOutcome::link_lost : LoopOutcome::fault, t_s,
+                    link ? LoopEventKind::link_lost : LoopEventKind::fault,
                     judged.reason == SafetyReason::plant_fault && !health.detail.empty()
                         ? message("{}: {}", why, health.detail)
                         : message("{}", why));
@@ -193,16 +205,20 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         clock.set_running(!operator_paused && !force_holding);
         if (clock.plan_time_s() >= parts.references.end_s())
           cut_drive(LoopOutcome::completed, t_s, LoopEventKind::complete,
-                    message("therapy completed after {:.2f} s", t_s));
+                    message("therapy completed after {:.2f} s", t_s), DriveStop::controlled);
       }
     }
     if (phase == Phase::stopping) {
       clock.set_running(false);
       if (clock.halted() && (halted_s += T) >= settings.hold_before_cut_s)
-        cut_drive(result.outcome, t_s, LoopEventKind::stop, "at rest: drive cut");
+        cut_drive(result.outcome, t_s, LoopEventKind::stop, "at rest: drive cut",
+                  DriveStop::controlled);
     }
 
     if (phase != Phase::cut) {
+      parts.plant.follow(JointReferences{reference.position_deg, reference_velocity,
+                                         current != nullptr && current->kind == SegmentKind::hold,
+                                         operator_paused || force_holding || rate < 1.0});
       parts.nominal.evaluate(frame.angle_deg, control.velocity_deg_s, frame.pad_force_N, terms);
       parts.controllers.step(state,
                              ControlInput{reference.position_deg, reference_velocity,
@@ -234,7 +250,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
                 : (operator_paused || force_holding || rate < 1.0) ? LoopMode::paused
                                                                    : LoopMode::run;
     tick.hold = current != nullptr && current->kind == SegmentKind::hold && segment >= 0;
-    tick.reference_deg = reference.position_deg;
+    tick.reference_deg = measured_against;
     tick.reference_velocity_deg_s = reference_velocity;
     tick.measured_deg = frame.angle_deg;
     tick.velocity_estimate_deg_s = control.velocity_deg_s;
@@ -260,7 +276,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
   }
   result.duration_s = static_cast<double>(result.ticks) * T;
   result.plan_time_s = std::min(clock.plan_time_s(), parts.references.end_s());
-  result.pace = pacer.statistics();
+  result.pace = pacer.summary();
   return result;
 }
 

@@ -35,6 +35,7 @@ enum class LoopOutcome : std::uint8_t {
   stopped,      ///< the operator stopped it (controlled stop or emergency stop)
   safety_stop,  ///< the supervisor stopped it
   fault,        ///< the sensors or the plant failed
+  link_lost,    ///< the link to the master controller fell silent for longer than its watchdog
 };
 
 std::string_view outcome_name(LoopOutcome outcome);

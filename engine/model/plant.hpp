@@ -28,6 +28,20 @@ enum class PlantFault : std::uint8_t {
   motor,   ///< a motor driver reports a fault
 };
 
+/// How a plant's drive is stopped (IEC 60204-1 stop categories).
+enum class DriveStop : std::uint8_t {
+  cut,         ///< category 0: power removed at once, the shorted windings brake (emergency)
+  controlled,  ///< category 1: brought to rest under control, then power removed
+};
+
+/// What the loop asks of the joints in one tick, for a plant whose controllers run elsewhere.
+struct JointReferences {
+  const JointVector& position_deg;
+  const JointVector& velocity_deg_s;
+  bool hold = false;    ///< inside a hold segment
+  bool paused = false;  ///< the plan is paused (operator or force hold)
+};
+
 struct PlantHealth {
   PlantFault fault = PlantFault::none;
   std::string detail;  ///< for the event log
@@ -47,6 +61,19 @@ class Plant {
   virtual void advance(double dt_s) = 0;
 
   virtual PlantHealth health() const = 0;
+
+  /// The references of this tick. A plant whose joint controllers run on its own hardware (the
+  /// master controller of §3.2, device/) sends them on; the simulator ignores them: there the
+  /// loop's controllers drive the motors through actuate().
+  virtual void follow(const JointReferences& /*references*/) {}
+
+  /// The loop has cut the drive (its actuate(0) reaches a simulator's motors directly).
+  virtual void stop_drive(DriveStop /*how*/) {}
+
+  /// For a plant that controls itself: the reference its latest frame's angles were controlled
+  /// to (the link's delay makes it an older one than the loop's), so that a tracking error pairs
+  /// each measurement with its own reference. Null: the loop's current reference.
+  virtual const JointVector* answered_reference() const { return nullptr; }
 };
 
 /// What only a simulator knows. Recorded beside the telemetry (to report velocity-estimation
