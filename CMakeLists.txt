@@ -44,8 +44,9 @@ set(DORSA_SOURCE_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 # plan types (dsl/plan); nothing depends on app.
 add_subdirectory(dsl)
 add_subdirectory(engine)
+add_subdirectory(device)  # only its codec when fuzzing
 if(NOT DORSA_FUZZ)
-  foreach(lib device sessions)
+  foreach(lib sessions)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
       add_subdirectory(${lib})
     endif()

@@ -31,5 +31,6 @@ Command add_differentiate_command(CLI::App& parent, const Context& context);
 Command add_run_command(CLI::App& parent, const Context& context);
 Command add_demo_command(CLI::App& parent, const Context& context);
 Command add_console_command(CLI::App& parent, const Context& context);
+Command add_master_sim_command(CLI::App& parent, const Context& context);
 
 }  // namespace dorsa::app

@@ -33,13 +33,14 @@ int main(int argc, char** argv) {
   cli.require_subcommand(1);
   cli.footer(
       "Exit status: 0 success, 1 invalid input, 2 usage error or unreadable file, "
-      "3 stopped by the operator, 4 safety stop, 5 fault. See docs/cli.md.");
+      "3 stopped by the operator, 4 safety stop, 5 fault, 6 link lost. See docs/cli.md.");
 
   // One subcommand a line.
   // clang-format off
   const std::vector<Command> commands{
       add_run_command(cli, context),
       add_demo_command(cli, context),
+      add_master_sim_command(cli, context),
       add_check_command(cli, context),
       add_plan_command(cli, context),
       add_report_command(cli, context),

@@ -63,6 +63,8 @@ sessions::Outcome session_outcome(engine::LoopOutcome outcome) {
       return sessions::Outcome::safety_stop;
     case engine::LoopOutcome::fault:
       return sessions::Outcome::fault;
+    case engine::LoopOutcome::link_lost:
+      return sessions::Outcome::link_lost;
   }
   return sessions::Outcome::failed;
 }
@@ -77,6 +79,8 @@ int exit_code(engine::LoopOutcome outcome) {
       return kExitSafetyStop;
     case engine::LoopOutcome::fault:
       return kExitFault;
+    case engine::LoopOutcome::link_lost:
+      return kExitLinkLost;
   }
   return kExitInternal;
 }
@@ -92,8 +96,11 @@ nlohmann::json loop_summary(const engine::LoopResult& r) {
                            {"overruns", r.pace.overruns},
                            {"max_jitter_s", r.pace.max_jitter_s},
                            {"mean_jitter_s", r.pace.mean_jitter_s},
+                           {"p50_jitter_s", r.pace.p50_jitter_s},
+                           {"p99_jitter_s", r.pace.p99_jitter_s},
                            {"max_work_s", r.pace.max_work_s}}}};
-  if (r.outcome == engine::LoopOutcome::safety_stop || r.outcome == engine::LoopOutcome::fault)
+  if (r.outcome == engine::LoopOutcome::safety_stop || r.outcome == engine::LoopOutcome::fault ||
+      r.outcome == engine::LoopOutcome::link_lost)
     summary["stopped_because"] = engine::describe(r.safety);
   return summary;
 }

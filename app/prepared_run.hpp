@@ -31,9 +31,11 @@ struct RunOptions {
   std::string sessions_root;  ///< empty: the default (sessions/session_paths.hpp)
   std::uint64_t seed = 1;
   bool realtime = false;
-  bool unperturbed = false;  ///< the plant exactly as the nominal model (engineers' option)
-  bool no_guarding = false;  ///< volunteers never guard (engineers' option)
-  bool full_report = false;  ///< print the whole report (demo), not a summary
+  bool unperturbed = false;     ///< the plant exactly as the nominal model (engineers' option)
+  bool no_guarding = false;     ///< volunteers never guard (engineers' option)
+  bool full_report = false;     ///< print the whole report (demo), not a summary
+  std::string device;           ///< --device: the serial port of the orthosis's master
+  std::uint32_t baud = 115200;  ///< --baud
 };
 
 class PreparedRun {

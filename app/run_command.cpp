@@ -1,5 +1,5 @@
-// dorsa run SCRIPT --sim [--dummy NAME] [--controller NAME] [--patient P] [--sessions DIR]
-//                      [--seed N] [--realtime]: one therapy, recorded as a session.
+// dorsa run SCRIPT (--sim [--dummy NAME] [--seed N] [--realtime] | --device PATH [--baud B])
+//                  [--controller NAME] [--patient P] [--sessions DIR]: one therapy, recorded.
 #include <memory>
 
 #include "app/command.hpp"
@@ -14,7 +14,14 @@ Command add_run_command(CLI::App& parent, const Context& context) {
   CLI::App* cli =
       parent.add_subcommand("run", "Run a therapy on the orthosis and record it as a session");
   cli->add_option("script", options->script, "Therapy script (.dorsa)")->required();
-  cli->add_flag("--sim", *simulated, "Run on the simulated orthosis (MuJoCo)");
+  CLI::Option* sim = cli->add_flag("--sim", *simulated, "Run on the simulated orthosis (MuJoCo)");
+  CLI::Option* device =
+      cli->add_option("--device", options->device,
+                      "Run on the orthosis whose master controller is on this serial port (e.g. "
+                      "/dev/ttyUSB0, or the link of `dorsa master-sim`); always real time");
+  sim->excludes(device);
+  cli->add_option("--baud", options->baud, "Baud rate of --device (default 115200, 8N1)")
+      ->needs(device);
   cli->add_option("--dummy", options->body,
                   "Body strapped to the simulated orthosis: none, soft, medium, firm (the "
                   "polyurethane dummies of the paper), volunteer1, volunteer2 (default medium)");
@@ -41,11 +48,12 @@ Command add_run_command(CLI::App& parent, const Context& context) {
       "printed; `dorsa report` summarises it. SIGINT or SIGTERM stops the therapy along its "
       "path; a second one is an emergency stop.\nExit status: 0 completed, 1 the script or "
       "profile has errors, 2 usage error or unreadable file, 3 stopped by the operator, 4 safety "
-      "stop, 5 fault (docs/cli.md).");
+      "stop, 5 fault, 6 the link to the orthosis was lost (docs/cli.md).");
   return Command{cli, [options, simulated, &context] {
+                   if (!options->device.empty()) return run_device_session(*options, context);
                    if (!*simulated) {
                      *context.err << "dorsa: run: choose the orthosis to drive: --sim (the "
-                                     "simulated one); a device link is not available yet\n";
+                                     "simulated one) or --device PATH (the real one)\n";
                      return static_cast<int>(kExitUsage);
                    }
                    return run_simulated_session(*options, context);

@@ -9,7 +9,13 @@
 namespace dorsa::app {
 
 /// Exit status: 0 completed, 1 invalid script/profile/models, 2 usage or unwritable sessions,
-/// 3 stopped by the operator, 4 safety stop, 5 fault.
+/// 3 stopped by the operator, 4 safety stop, 5 fault, 6 link lost.
 int run_simulated_session(const RunOptions& options, const Context& context);
+
+/// The same on the orthosis's master controller over its serial line (device/): the references
+/// go to the master, whose controllers drive the joints; the supervisor and the record are the
+/// same as in simulation. Exit status as above; 2 also for a port that cannot be opened, 5 for a
+/// master that does not answer or is incompatible (nothing is recorded then: nothing moved).
+int run_device_session(const RunOptions& options, const Context& context);
 
 }  // namespace dorsa::app

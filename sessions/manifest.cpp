@@ -12,8 +12,9 @@ using nlohmann::json;
 
 namespace {
 
-constexpr std::array<std::string_view, 7> kOutcomeNames{
-    "running", "completed", "stopped", "safety_stop", "fault", "failed", "interrupted"};
+constexpr std::array<std::string_view, 8> kOutcomeNames{"running",     "completed", "stopped",
+                                                        "safety_stop", "fault",     "failed",
+                                                        "interrupted", "link_lost"};
 
 }  // namespace
 

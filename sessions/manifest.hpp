@@ -24,6 +24,7 @@ enum class Outcome : std::uint8_t {
   fault,        ///< a plant or device fault stopped it
   failed,       ///< dorsa itself failed (an error or a bug) before the end
   interrupted,  ///< found dead: the process ended without closing the session
+  link_lost,    ///< the link to the orthosis's master controller was lost (a fault)
 };
 
 std::string_view outcome_name(Outcome outcome);

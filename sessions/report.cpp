@@ -46,8 +46,8 @@ EventSummary summarize_events(const Session& session) {
   for (const json& e : events) {
     const std::string kind = string_or(e, "kind", "?");
     summary.counts[kind] = summary.counts.value(kind, 0) + 1;
-    const bool ends =
-        kind == "safety_stop" || kind == "fault" || kind == "emergency_stop" || kind == "stop";
+    const bool ends = kind == "safety_stop" || kind == "fault" || kind == "link_lost" ||
+                      kind == "emergency_stop" || kind == "stop";
     if (ends && summary.end_reason.is_null())
       summary.end_reason = {{"kind", kind},
                             {"t_s", e.value("t", json(nullptr))},

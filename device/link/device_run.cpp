@@ -1,0 +1,82 @@
+#include "device/link/device_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/control/controller_settings.hpp"
+#include "engine/plant/joint_motors.hpp"
+#include "engine/safety/safety_settings.hpp"
+
+namespace dorsa::device {
+namespace {
+
+template <class T, class U>
+Result<T> fail_with(Result<U>& failed) {
+  return Result<T>::failure(std::move(failed.diagnostics));
+}
+
+}  // namespace
+
+DeviceRun::DeviceRun(Plan plan, DeviceSpec spec, const JointLimits& limits,
+                     engine::ReferenceTrajectory references, engine::NominalOrthosisModel nominal,
+                     engine::ControllerSet controllers, engine::SafetySettings safety)
+    : plan_(std::move(plan)),
+      spec_(std::move(spec)),
+      limits_(limits),
+      references_(std::move(references)),
+      nominal_(std::move(nominal)),
+      controllers_(std::move(controllers)),
+      safety_(safety) {}
+
+Result<std::unique_ptr<DeviceRun>> DeviceRun::prepare(const Plan& plan, const KinematicMap& map,
+                                                      const DeviceSpec& spec) {
+  using Out = std::unique_ptr<DeviceRun>;
+  Result<engine::ReferenceTrajectory> references = engine::ReferenceTrajectory::build(plan, map);
+  if (!references.ok()) return fail_with<Out>(references);
+  Result<engine::ControllerSettings> settings =
+      engine::load_controller(spec.models_dir, spec.controller);
+  if (!settings.ok()) return fail_with<Out>(settings);
+  Result<engine::JointMotors> motors =
+      engine::load_joint_motors(spec.models_dir / std::string(engine::kMotorsFile));
+  if (!motors.ok()) return fail_with<Out>(motors);
+  Result<engine::ControllerSet> controllers =
+      engine::ControllerSet::create(std::move(*settings.value), *motors.value, spec.link.period_s);
+  if (!controllers.ok()) return fail_with<Out>(controllers);
+  Result<engine::NominalOrthosisModel> nominal =
+      engine::NominalOrthosisModel::load(spec.models_dir);
+  if (!nominal.ok()) return fail_with<Out>(nominal);
+  Result<engine::SafetySettings> safety =
+      engine::load_safety_settings(spec.models_dir / std::string(engine::kSafetySettingsFile));
+  if (!safety.ok()) return fail_with<Out>(safety);
+  // A short silence of the line is the link watchdog's to judge (it rides through up to its
+  // time, then faults with the link's own reason); the stale-frame count stays as a backstop.
+  engine::SafetySettings judged = *safety.value;
+  const auto watchdog_ticks =
+      static_cast<std::uint32_t>(std::ceil(spec.link.watchdog_s / spec.link.period_s));
+  judged.max_stale_frames = std::max(judged.max_stale_frames, watchdog_ticks + 2);
+  return Result<Out>::success(
+      Out(new DeviceRun(plan, spec, map.limits(), std::move(*references.value),
+                        std::move(*nominal.value), std::move(*controllers.value), judged)));
+}
+
+ConnectStatus DeviceRun::connect() {
+  std::unique_ptr<SerialPort> port;
+  const PortStatus opened = SerialPort::open(spec_.port, spec_.baud, port);
+  if (!opened.ok()) return {opened.error, opened.message};
+  link_ = std::make_unique<MasterLink>(std::move(port), spec_.link);
+  std::string failed = link_->handshake(controllers_.settings(), limits_);
+  if (!failed.empty()) return {PortError::none, std::move(failed)};
+  return {};
+}
+
+engine::LoopResult DeviceRun::run(engine::TelemetrySink& sink, engine::OperatorCommands& commands,
+                                  engine::LoopSettings settings) {
+  settings.period_s = spec_.link.period_s;
+  settings.realtime = true;
+  engine::SafetySupervisor supervisor(safety_, limits_);
+  const engine::LoopParts parts{plan_,        references_, *link_, nullptr, nominal_,
+                                controllers_, supervisor,  sink,   commands};
+  return engine::run_therapy(parts, settings);
+}
+
+}  // namespace dorsa::device
