@@ -2,7 +2,8 @@
 # Builds and runs every benchmark of bench/ and prints its figures (docs/performance.md says how
 # to read them). Each Google Benchmark binary runs with repetitions and prints mean, median and
 # spread; the long ones run too: whole sessions (loop_bench --sessions) and the peak memory of
-# 3-, 10- and 30-minute sessions (loop_session_memory, about two minutes). Benchmarks are never part
+# 3-, 10- and 30-minute sessions (loop_session_memory, about two minutes), and the device link's
+# latencies over a real pseudo-terminal (bench/device/link_bench.sh). Benchmarks are never part
 # of the test suite.
 #
 #   scripts/bench.sh                 # everything, 3 repetitions
@@ -41,3 +42,10 @@ for bench in "${benches[@]}"; do
       ;;
   esac
 done
+
+if [[ "$quick" != 1 ]]; then
+  echo
+  echo "== device link over a pseudo-terminal (bench/device/link_bench.sh, about 2 minutes)"
+  cmake --build "$build" --target dorsa
+  bench/device/link_bench.sh "$build"
+fi

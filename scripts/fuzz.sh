@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Fuzzes the therapy language: builds the libFuzzer targets with clang, ASan and UBSan into
-# build-fuzz/ and runs each for a bounded time, seeded with examples/ and the golden inputs.
+# Fuzzes the therapy language and the link's frame decoder: builds the libFuzzer targets with
+# clang, ASan and UBSan into build-fuzz/ and runs each for a bounded time, seeded with examples/
+# and the golden inputs, and valid frames (frame_corpus).
 #
-#   scripts/fuzz.sh [SECONDS]     total time, default 30 (2/3 scripts, 1/3 patient profiles)
+#   scripts/fuzz.sh [SECONDS]     total time, default 30 (1/2 scripts, 1/4 patient profiles,
+#                                 1/4 link frames)
 #
 # Fails on any crash, leak, sanitizer report or broken promise of the checker. Crashing inputs
 # are kept in build-fuzz/tests/fuzz/artifacts/ (never in the sources); reproduce one with
@@ -15,16 +17,19 @@ if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 2 ]; then
   echo "usage: scripts/fuzz.sh [SECONDS]   (at least 2)" >&2
   exit 2
 fi
-script_seconds=$(( seconds * 2 / 3 ))
-profile_seconds=$(( seconds - script_seconds ))
+script_seconds=$(( seconds / 2 ))
+frame_seconds=$(( seconds / 4 ))
+profile_seconds=$(( seconds - script_seconds - frame_seconds ))
 
 build=build-fuzz
 cmake -S . -B "$build" -G Ninja -DDORSA_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$build" --target script_fuzz profile_fuzz --parallel 2
+cmake --build "$build" --target script_fuzz profile_fuzz frame_fuzz frame_corpus --parallel 2
 
 fuzz="$build/tests/fuzz"
-mkdir -p "$fuzz/corpus/script_fuzz" "$fuzz/corpus/profile_fuzz" "$fuzz/artifacts"
+mkdir -p "$fuzz/corpus/script_fuzz" "$fuzz/corpus/profile_fuzz" "$fuzz/corpus/frame_fuzz" \
+  "$fuzz/artifacts"
+"$fuzz/frame_corpus" "$fuzz/frame-seeds"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 
@@ -40,4 +45,5 @@ run() {
 
 run script_fuzz "$script_seconds" 16384 -dict=tests/fuzz/dorsa.dict examples tests/dsl/golden
 run profile_fuzz "$profile_seconds" 4096 examples/patients tests/dsl/golden/profiles
+run frame_fuzz "$frame_seconds" 2048 "$fuzz/frame-seeds"
 echo "fuzz: no crash, no leak"
