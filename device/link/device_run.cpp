@@ -74,6 +74,7 @@ engine::LoopResult DeviceRun::run(engine::TelemetrySink& sink, engine::OperatorC
   settings.period_s = spec_.link.period_s;
   settings.realtime = true;
   engine::SafetySupervisor supervisor(safety_, limits_);
+  link_->start();
   const engine::LoopParts parts{plan_,        references_, *link_, nullptr, nominal_,
                                 controllers_, supervisor,  sink,   commands};
   return engine::run_therapy(parts, settings);

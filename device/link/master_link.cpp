@@ -165,8 +165,11 @@ std::string MasterLink::exchange(Frame frame, MessageType answer, double timeout
     if (awaited_seen_) {
       if (answer == MessageType::ack) {
         const std::optional<Ack> ack = decode_ack(awaited_);
-        if (!ack || ack->type != frame.type || ack->sequence != sent_sequence) {
-          awaited_seen_ = false;  // an answer to an earlier try: wait for ours
+        // Any copy of this exchange's frame counts (an earlier one may be answered late).
+        const auto age = static_cast<std::uint8_t>(ack ? ack->sequence - first : 0);
+        if (!ack || ack->type != frame.type ||
+            age > static_cast<std::uint8_t>(sent_sequence - first)) {
+          awaited_seen_ = false;  // an answer to an earlier exchange: wait for ours
           continue;
         }
         if (ack->result != ErrorCode::none)
@@ -229,16 +232,25 @@ std::string MasterLink::handshake(const engine::ControllerSettings& controller,
   encode_empty(MessageType::attach_check, f);
   if (std::string e = exchange(f, MessageType::attach_report, 1.0, reply); !e.empty()) return e;
   if (const std::optional<AttachReport> pads = decode_attach_report(reply)) identity_.pads = *pads;
+  return {};
+}
+
+void MasterLink::start() {
+  Frame f;
+  Frame reply;
   encode_empty(MessageType::start, f);
-  if (std::string e = exchange(f, MessageType::ack, 1.0, reply); !e.empty()) return e;
+  std::string failed = exchange(f, MessageType::ack, 1.0, reply);
   // The first telemetry frame: the loop's first tick must see the orthosis as it is.
   const Clock::time_point until = Clock::now() + std::chrono::seconds(1);
-  while (!have_telemetry_ && Clock::now() < until) {
+  while (failed.empty() && !have_telemetry_ && Clock::now() < until) {
     port_->wait_readable(10);
     poll_input();
   }
-  if (!have_telemetry_) return "the master sends no telemetry";
-  return {};
+  if (failed.empty() && !have_telemetry_) failed = "it sends no telemetry";
+  if (!failed.empty())
+    health_ = {engine::PlantFault::link, fmt::format("the master did not start: {}", failed)};
+  // The silence the watchdog judges starts now, not at the handshake's last frame.
+  last_telemetry_at_ = std::max(last_telemetry_at_, Clock::now() - std::chrono::milliseconds(10));
 }
 
 engine::SensorFrame MasterLink::sense() {

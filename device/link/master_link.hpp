@@ -39,10 +39,13 @@ class MasterLink final : public engine::Plant {
  public:
   MasterLink(std::unique_ptr<SerialPort> port, const LinkSettings& settings);
 
-  /// Before the loop: hello (the versions must match), configure (T, watchdog, the variant and
-  /// every joint's limits and gains), the pads, a first telemetry frame, then start. Empty on
-  /// success, else why not (one line).
+  /// Before the session: hello (the versions must match), configure (T, watchdog, the variant
+  /// and every joint's limits and gains), the pads. Empty on success, else why not (one line).
   std::string handshake(const engine::ControllerSettings& controller, const JointLimits& limits);
+
+  /// Right before the loop's first tick (the master's watchdog runs from here): start, and a
+  /// first telemetry frame. A failure is a link fault the first tick finds.
+  void start();
 
   // Plant
   engine::SensorFrame sense() override;

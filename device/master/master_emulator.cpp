@@ -254,6 +254,10 @@ MasterEmulator::End MasterEmulator::run(PseudoTerminal& pty, std::ostream& log) 
             break;
           }
           case MessageType::start: {
+            if (s.mode == MasterState::running && s.since_start_s < 1.0) {
+              ack(line, f.type, f.sequence);  // a repeat: its first copy's answer was lost
+              break;
+            }
             if (s.mode != MasterState::configured || !s.settings) {
               ack(line, f.type, f.sequence, ErrorCode::bad_state);
               break;

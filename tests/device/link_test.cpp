@@ -39,7 +39,7 @@ class Link : public ::testing::Test {
     fs::create_directories(dir_ / "run");
     link_ = dir_ / "ttyDORSA";
     script_ = dir_ / "short.dorsa";
-    std::ofstream(script_) << "therapy \"link check\"\nflexion 10 deg in 3 s\nneutral in 3 s\n";
+    std::ofstream(script_) << "therapy \"link check\"\nflexion 10 deg in 3.5 s\nneutral in 3.5 s\n";
   }
   void TearDown() override {
     master_.reset();
@@ -199,7 +199,6 @@ TEST_F(Link, TheMasterVanishingEndsTheSessionAsLinkLostWithItsTelemetryOnDisk) {
   EXPECT_GE(ticks, 200 + 25) << m.at("counts").dump();
   EXPECT_EQ(m.at("counts").at("dropped_records"), 0);
   EXPECT_LT(m.at("summary").at("plan_time_s").get<double>(), 4.0);
-  stop_master();
 }
 
 TEST_F(Link, DorsaExitsWithinASecondOfTheWatchdog) {
@@ -249,6 +248,12 @@ TEST_F(Link, AnEmergencyStopReachesTheMasterWithinTwoTicks) {
   EXPECT_EQ(run.wait(), 3) << run.out() << run.err();
   EXPECT_TRUE(master_->wait_for_output("emergency stop (category 0)", std::chrono::seconds(2)))
       << master_->out();
+  // From the stop frame to the telemetry that shows the cut: both ways on the line and the
+  // master's tick; the bench measures it properly, this only catches a stop that waits.
+  const nlohmann::json m = read_json(fs::path(last_line(run.out())) / "manifest.json");
+  const nlohmann::json& reaction = link_of(m).at("stop_reaction_s");
+  ASSERT_TRUE(reaction.is_number()) << link_of(m).dump();
+  EXPECT_LT(reaction.get<double>(), 0.1);
   stop_master();
 }
 
