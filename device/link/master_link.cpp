@@ -156,7 +156,7 @@ std::string MasterLink::exchange(Frame frame, MessageType answer, double timeout
       Frame copy = frame;
       send(copy);
       sent_sequence = copy.sequence;
-      next_send = Clock::now() + std::chrono::milliseconds(200);
+      next_send = Clock::now() + std::chrono::milliseconds(100);
     }
     port_->wait_readable(10);
     poll_input();
@@ -187,6 +187,10 @@ std::string MasterLink::handshake(const engine::ControllerSettings& controller,
                                   const JointLimits& limits) {
   Frame f;
   Frame reply;
+  // A delimiter first: whatever the line held before (noise at power-up, half a frame) ends
+  // here instead of gluing onto the hello.
+  const std::array<std::uint8_t, 1> delimiter{0};
+  port_->write_some(delimiter);
   encode(Hello{kProtocolVersion, 0}, f);
   if (std::string e = exchange(f, MessageType::hello_reply, settings_.handshake_timeout_s, reply);
       !e.empty())
@@ -214,7 +218,7 @@ std::string MasterLink::handshake(const engine::ControllerSettings& controller,
   if (!configure.set_controller(controller.name))
     return fmt::format("the controller's name '{}' is too long for the master", controller.name);
   encode(configure, f);
-  if (std::string e = exchange(f, MessageType::ack, 1.0, reply); !e.empty()) return e;
+  if (std::string e = exchange(f, MessageType::ack, 2.0, reply); !e.empty()) return e;
   for (std::size_t j = 0; j < kJointCount; ++j) {
     const engine::JointControlSettings& s = controller.joints[j];
     ConfigureJoint joint;
@@ -226,11 +230,11 @@ std::string MasterLink::handshake(const engine::ControllerSettings& controller,
                    s.ki_per_s2,      s.integral_limit_duty,
                    s.lipschitz_duty, s.derivative_cutoff_Hz};
     encode(joint, f);
-    if (std::string e = exchange(f, MessageType::ack, 1.0, reply); !e.empty())
+    if (std::string e = exchange(f, MessageType::ack, 2.0, reply); !e.empty())
       return fmt::format("joint {}: {}", kJointNames[j], e);
   }
   encode_empty(MessageType::attach_check, f);
-  if (std::string e = exchange(f, MessageType::attach_report, 1.0, reply); !e.empty()) return e;
+  if (std::string e = exchange(f, MessageType::attach_report, 2.0, reply); !e.empty()) return e;
   if (const std::optional<AttachReport> pads = decode_attach_report(reply)) identity_.pads = *pads;
   return {};
 }
@@ -239,7 +243,7 @@ void MasterLink::start() {
   Frame f;
   Frame reply;
   encode_empty(MessageType::start, f);
-  std::string failed = exchange(f, MessageType::ack, 1.0, reply);
+  std::string failed = exchange(f, MessageType::ack, 2.0, reply);
   // The first telemetry frame: the loop's first tick must see the orthosis as it is.
   const Clock::time_point until = Clock::now() + std::chrono::seconds(1);
   while (failed.empty() && !have_telemetry_ && Clock::now() < until) {

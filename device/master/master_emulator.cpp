@@ -100,6 +100,12 @@ class Line {
     if (s_.chance(s_.options.garbage)) garbage();
   }
 
+  /// A lone zero: ends whatever garbage went before, so the next frame stands on its own.
+  void delimiter() {
+    const std::uint8_t zero = 0;
+    write(&zero, 1);
+  }
+
   void garbage() {
     std::array<std::uint8_t, 24> junk{};
     const std::size_t n = 1 + s_.random() % junk.size();
@@ -187,6 +193,8 @@ MasterEmulator::End MasterEmulator::run(PseudoTerminal& pty, std::ostream& log) 
             s.mode = MasterState::idle;
             s.since_start_s = -1.0;
             s.stalled_once = false;
+            if (s.options.garbage > 0.0) line.garbage();  // garbage before the first frame …
+            line.delimiter();  // … which, after idle, starts with a delimiter (docs/protocol.md)
             Frame r;
             encode(HelloReply{s.options.version, s.options.firmware,
                               kCapabilityControllers | kCapabilityPadSensors | kCapabilityWatchdog |

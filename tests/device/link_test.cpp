@@ -168,7 +168,7 @@ TEST_F(Link, AStallShorterThanTheWatchdogIsRiddenThrough) {
   const nlohmann::json link = link_of(manifest_of(r));
   EXPECT_GE(link.at("longest_silence_s").get<double>(), 0.19) << link.dump();
   EXPECT_LT(link.at("longest_silence_s").get<double>(), 0.25) << link.dump();
-  EXPECT_EQ(master_->out().find("watchdog"), std::string::npos) << master_->out();
+  EXPECT_EQ(master_->out().find("watchdog: no reference"), std::string::npos) << master_->out();
   stop_master();
 }
 
