@@ -39,7 +39,7 @@ Telemetry sample_telemetry(std::uint32_t tick) {
   t.reference_sequence = static_cast<std::uint8_t>(tick * 7);
   t.state = MasterState::running;
   for (Eigen::Index j = 0; j < t.angle_deg.size(); ++j)
-    t.angle_deg[j] = -40.0 + 3.7 * static_cast<double>(j) + 0.001 * tick;
+    t.angle_deg[j] = -40.0 + 3.7 * static_cast<double>(j) + 0.001 * (tick % 1000);
   for (std::size_t p = 0; p < kPadCount; ++p)
     t.pad_force_N[p] = 10.0 * static_cast<double>(p) - 12.34;
   return t;
