@@ -48,12 +48,14 @@ Result<std::unique_ptr<DeviceRun>> DeviceRun::prepare(const Plan& plan, const Ki
   Result<engine::SafetySettings> safety =
       engine::load_safety_settings(spec.models_dir / std::string(engine::kSafetySettingsFile));
   if (!safety.ok()) return fail_with<Out>(safety);
-  // A short silence of the line is the link watchdog's to judge (it rides through up to its
-  // time, then faults with the link's own reason); the stale-frame count stays as a backstop.
+  // A silence of the line is the link watchdog's to judge, in wall time (it rides through up to
+  // its time, then faults with the link's own reason). Counted in ticks it would misjudge: a
+  // loop that fell behind runs its late ticks back to back, each finding the same frame, so the
+  // count races ahead of the time. It stays as a backstop, ten watchdogs long.
   engine::SafetySettings judged = *safety.value;
   const auto watchdog_ticks =
       static_cast<std::uint32_t>(std::ceil(spec.link.watchdog_s / spec.link.period_s));
-  judged.max_stale_frames = std::max(judged.max_stale_frames, watchdog_ticks + 2);
+  judged.max_stale_frames = std::max(judged.max_stale_frames, 10 * watchdog_ticks);
   return Result<Out>::success(
       Out(new DeviceRun(plan, spec, map.limits(), std::move(*references.value),
                         std::move(*nominal.value), std::move(*controllers.value), judged)));

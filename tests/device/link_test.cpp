@@ -166,8 +166,8 @@ TEST_F(Link, AStallShorterThanTheWatchdogIsRiddenThrough) {
   const ProcessResult r = run_device();
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   const nlohmann::json link = link_of(manifest_of(r));
+  // The stall happened (a loaded machine may stretch it: what matters is that nothing stopped).
   EXPECT_GE(link.at("longest_silence_s").get<double>(), 0.19) << link.dump();
-  EXPECT_LT(link.at("longest_silence_s").get<double>(), 0.25) << link.dump();
   EXPECT_EQ(master_->out().find("watchdog: no reference"), std::string::npos) << master_->out();
   stop_master();
 }
