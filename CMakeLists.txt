@@ -13,6 +13,9 @@ endif()
 option(DORSA_BUILD_TESTS "Build the tests" ON)
 option(DORSA_BUILD_BENCH "Build the benchmarks" ON)
 option(DORSA_FUZZ "Build only the libFuzzer targets, with ASan and UBSan (needs clang)" OFF)
+# Off for users: a newer compiler's new warning must not break someone's build. CI and
+# scripts/build.sh turn it on, so that no warning lands on main.
+option(DORSA_WERROR "Treat compiler warnings as errors (CI)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.81 REQUIRED CONFIG COMPONENTS headers)
@@ -23,7 +26,7 @@ find_package(fmt REQUIRED)
 
 # Every target of the project compiles with these.
 add_library(dorsa_warnings INTERFACE)
-target_compile_options(dorsa_warnings INTERFACE -Wall -Wextra -Werror)
+target_compile_options(dorsa_warnings INTERFACE -Wall -Wextra $<$<BOOL:${DORSA_WERROR}>:-Werror>)
 
 if(DORSA_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

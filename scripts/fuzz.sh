@@ -19,7 +19,7 @@ script_seconds=$(( seconds * 2 / 3 ))
 profile_seconds=$(( seconds - script_seconds ))
 
 build=build-fuzz
-cmake -S . -B "$build" -G Ninja -DDORSA_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B "$build" -G Ninja -DDORSA_FUZZ=ON -DDORSA_WERROR=ON -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" --target script_fuzz profile_fuzz --parallel 2
 

@@ -10,14 +10,17 @@ namespace dorsa::engine {
 namespace {
 
 struct ErrataRow {
+  // The test's name, spelled out: building it with std::string's operator+ inside gtest's name
+  // generator trips a false positive of GCC 12's -Wrestrict in Release (-O3).
+  const char* name;
   double k, a, b, c, velocity_at_0, peak_velocity, position_at_1_3, acceleration_at_1_3;
 };
 
 // ERRATA's test table: 0 → 45 deg over d = 6 s. Values printed to 10 decimals (b to 12, s'' to 6).
 constexpr ErrataRow kErrataTable[] = {
-    {1.0, -49.7156126842, 0.049787068368, 47.3578063421, 2.2459853175, 12.4289031711, 5.3215289500,
+    {"k1", 1.0, -49.7156126842, 0.049787068368, 47.3578063421, 2.2459853175, 12.4289031711, 5.3215289500,
      4.487214},
-    {2.0, -45.2236420491, 0.002478752177, 45.1118210246, 0.2230890666, 22.6118210246, 1.3486975108,
+    {"k2", 2.0, -45.2236420491, 0.002478752177, 45.1118210246, 0.2230890666, 22.6118210246, 1.3486975108,
      5.288243},
 };
 
@@ -38,7 +41,7 @@ TEST_P(ErrataTable, ReproducesEveryColumnToItsPrintedPrecision) {
 }
 
 INSTANTIATE_TEST_SUITE_P(K1AndK2, ErrataTable, ::testing::ValuesIn(kErrataTable),
-                         [](const auto& info) { return "k" + std::to_string(int(info.param.k)); });
+                         [](const auto& info) { return std::string(info.param.name); });
 
 TEST(SigmoidSegment, PaperFormWithCorrectedParametersEqualsTheTanhForm) {
   // Eq. 24 with the corrected eq. 27/28 parameters is the same function as the ERRATA form.
