@@ -14,7 +14,7 @@
 #include "app/session_sink.hpp"
 #include "dsl/plan/closest_word.hpp"
 #include "engine/control/controller_settings.hpp"
-#include "engine/plant/trunk_profile.hpp"
+#include "engine/plant/body.hpp"
 #include "sessions/session_paths.hpp"
 
 namespace dorsa::app {
@@ -102,7 +102,7 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
                                                   std::ostream& err, int& exit_code) {
   const std::filesystem::path& models = context.models_dir;
   exit_code = kExitUsage;
-  if (!known_name("dummy", "bodies", options.body, engine::trunk_profile_names(models), err) ||
+  if (!known_name("body", "bodies", options.body, engine::body_names(models), err) ||
       !known_name("controller", "controllers", options.controller, engine::controller_names(models),
                   err))
     return nullptr;

@@ -1,4 +1,4 @@
-// dorsa run SCRIPT --sim [--dummy NAME] [--controller NAME] [--patient P] [--sessions DIR]
+// dorsa run SCRIPT --sim [--body NAME] [--controller NAME] [--patient P] [--sessions DIR]
 //                      [--seed N] [--realtime]: one therapy, recorded as a session.
 #include <memory>
 
@@ -11,13 +11,18 @@ namespace dorsa::app {
 Command add_run_command(CLI::App& parent, const Context& context) {
   auto options = std::make_shared<RunOptions>();
   auto simulated = std::make_shared<bool>(false);
+  auto old_dummy = std::make_shared<std::string>();
   CLI::App* cli =
       parent.add_subcommand("run", "Run a therapy on the orthosis and record it as a session");
   cli->add_option("script", options->script, "Therapy script (.dorsa)")->required();
   cli->add_flag("--sim", *simulated, "Run on the simulated orthosis (MuJoCo)");
-  cli->add_option("--dummy", options->body,
-                  "Body strapped to the simulated orthosis: none, soft, medium, firm (the "
-                  "polyurethane dummies of the paper), volunteer1, volunteer2 (default medium)");
+  cli->add_option("--body", options->body,
+                  "Body strapped to the simulated orthosis (models/bodies/): none, soft, medium, "
+                  "firm (the polyurethane dummies of the paper), volunteer1, volunteer2 (default "
+                  "medium). Not the patient: --patient is the clinical limits profile");
+  // The flag's name until 0.1.0, hidden: a script that still says --dummy is told the new name
+  // instead of running on another body than it asked for.
+  cli->add_option("--dummy", *old_dummy)->group("");
   cli->add_option("--controller", options->controller,
                   "Controller: twisting (default), twisting-implicit, twisting-paper, "
                   "twisting-paper-implicit, pd, linear (models/controllers/)");
@@ -42,7 +47,13 @@ Command add_run_command(CLI::App& parent, const Context& context) {
       "path; a second one is an emergency stop.\nExit status: 0 completed, 1 the script or "
       "profile has errors, 2 usage error or unreadable file, 3 stopped by the operator, 4 safety "
       "stop, 5 fault (docs/cli.md).");
-  return Command{cli, [options, simulated, &context] {
+  return Command{cli, [options, simulated, old_dummy, &context] {
+                   if (!old_dummy->empty()) {
+                     *context.err << "dorsa: run: --dummy is now --body (the bodies are in "
+                                     "models/bodies/): --body "
+                                  << *old_dummy << "\n";
+                     return static_cast<int>(kExitUsage);
+                   }
                    if (!*simulated) {
                      *context.err << "dorsa: run: choose the orthosis to drive: --sim (the "
                                      "simulated one); a device link is not available yet\n";

@@ -2,7 +2,7 @@
   The simulated plant: the orthosis (orthosis.xml, included as it is) and the patient's trunk that
   its six pads hold (ORTHOSIS-GEOMETRY.md, docs/plant.md). The trunk written here is the design
   body, the 1.70 m, 80 kg adult the orthosis is dimensioned for (paper §2.1); a profile in
-  models/patients/ (engine/plant/trunk_profile) replaces its masses, joint centre heights,
+  models/bodies/ (engine/plant/body) replaces its masses, joint centre heights,
   stiffness and damping when the plant is made, so the same file serves the foam dummies and both
   volunteers.
 

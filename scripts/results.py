@@ -75,7 +75,7 @@ def run_job(dorsa, models, job, sessions_root, keep):
     folder = Path(sessions_root) / (f"{Path(job.therapy).stem}-{job.controller}-{job.body}-"
                                     f"s{job.seed}{'-guarding' if job.guarding else ''}")
     command = [dorsa] + (["--models", models] if models else []) + [
-        "run", job.therapy, "--sim", "--dummy", job.body, "--controller", job.controller,
+        "run", job.therapy, "--sim", "--body", job.body, "--controller", job.controller,
         "--seed", str(job.seed), "--sessions", str(folder)]
     if not job.guarding:
         command.append("--no-guarding")
@@ -487,7 +487,7 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
     if guarded:
         out.append("## Volunteers guarding\n")
         out.append("The volunteers as they are by default: now and then they guard (episodes of "
-                   "three times their resistance, [plant.md](plant.md#bodies-modelspatients)); "
+                   "three times their resistance, [plant.md](plant.md#bodies-modelsbodies)); "
                    f"seed {seeds[0]}. The supervisor holds the therapy while a pad force exceeds "
                    "the therapy's limit (a *force hold*: mode paused, the references frozen) and "
                    "stops it when a pad force or a joint's tracking error passes its stop "

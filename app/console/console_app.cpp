@@ -39,7 +39,7 @@
 #include "app/inputs.hpp"
 #include "app/prepared_run.hpp"
 #include "dsl/text_file.hpp"
-#include "engine/plant/trunk_profile.hpp"
+#include "engine/plant/body.hpp"
 #include "engine/trajectory/linear_kinematic_map.hpp"
 #include "sessions/columns.hpp"
 #include "sessions/listing.hpp"
@@ -280,7 +280,7 @@ void Console::load_catalog() {
   std::ostringstream ignored;
   if (Loaded<engine::LinearKinematicMap> map = load_linear_map("", context_.models_dir, ignored))
     map_ = std::move(*map.value);
-  bodies_ = engine::trunk_profile_names(context_.models_dir);
+  bodies_ = engine::body_names(context_.models_dir);
   for (std::size_t i = 0; i < bodies_.size(); ++i)
     if (bodies_[i] == options_.body) body_choice_ = static_cast<int>(i);
   if (!options_.device.empty()) plant_choice_ = 1;

@@ -20,7 +20,7 @@ namespace dorsa::engine {
 
 struct SimulationSpec {
   std::filesystem::path models_dir;
-  std::string body = "medium";  ///< a profile of models/patients/ (dummy or volunteer)
+  std::string body = "medium";  ///< a body of models/bodies/ (foam dummy or volunteer)
   std::string controller{kDefaultController};
   PlantOptions plant;      ///< seed, perturbation, noise, guarding
   double period_s = 0.01;  ///< T of the controllers and the loop

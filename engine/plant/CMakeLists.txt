@@ -1,5 +1,5 @@
-# dorsa_engine_plant: the simulated orthosis (MuJoCo model, motors, sensors, patients and
-# dummies), the nominal model the controllers use (eq. 11), and the kinematic map that keeps the
+# dorsa_engine_plant: the simulated orthosis (MuJoCo model, motors, sensors and the bodies
+# it holds), the nominal model the controllers use (eq. 11), and the kinematic map that keeps the
 # pads on the body.
 find_package(mujoco REQUIRED)
 
@@ -9,7 +9,7 @@ add_library(dorsa_engine_plant STATIC
   toml_reader.cpp
   joint_motors.cpp
   sensor_chain.cpp
-  trunk_profile.cpp
+  body.cpp
   guarding_schedule.cpp
   nominal_orthosis_model.cpp
   simulated_orthosis.cpp

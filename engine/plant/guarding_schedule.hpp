@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "engine/plant/trunk_profile.hpp"
+#include "engine/plant/body.hpp"
 
 namespace dorsa::engine {
 
@@ -23,7 +23,7 @@ class GuardingSchedule {
                    std::uint64_t seed);
 
   /// The resistance multiplier at t (t non-decreasing between calls): 1 outside episodes,
-  /// the profile's factor inside, raised and released along a half cosine over ramp_s.
+  /// the body's factor inside, raised and released along a half cosine over ramp_s.
   double level(double t_s);
 
   /// Episodes that have started by the last call to level().

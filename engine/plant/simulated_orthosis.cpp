@@ -52,7 +52,7 @@ struct SimulatedOrthosis::Parts {
   MjModelPtr model;
   std::optional<TrunkLayout> trunk_layout;
   OrthosisLayout layout;
-  TrunkProfile profile;
+  Body body;
   JointMotors nominal_motors;
   JointMotors plant_motors;
   NominalOrthosisModel nominal;
@@ -67,13 +67,13 @@ SimulatedOrthosis::SimulatedOrthosis(Parts parts)
       data_(make_data(*model_)),
       layout_(parts.layout),
       trunk_layout_(parts.trunk_layout),
-      profile_(std::move(parts.profile)),
+      body_(std::move(parts.body)),
       nominal_motors_(parts.nominal_motors),
       plant_motors_(parts.plant_motors),
       nominal_(std::move(parts.nominal)),
       sensors_(parts.sensors, parts.joint_range, parts.options.step_s,
                stream_seed(parts.options.seed, 2), parts.options.sensor_noise),
-      guarding_(profile_.kind == TrunkKind::volunteer ? profile_.guarding : std::nullopt,
+      guarding_(body_.kind == BodyKind::volunteer ? body_.guarding : std::nullopt,
                 parts.options.guarding, stream_seed(parts.options.seed, 3)),
       step_s_(parts.options.step_s),
       steps_per_sample_(static_cast<std::size_t>(
@@ -159,7 +159,7 @@ void SimulatedOrthosis::apply_pads() {
     const Eigen::Vector3d stretch = vec3(d->site_xpos + 3 * tip) - vec3(d->site_xpos + 3 * body);
     const Eigen::Vector3d rate = j_tip * qvel - j_body * qvel;
     const Eigen::Vector3d n = site_z(*d, body);
-    const PadStrap& strap = profile_.straps[p];
+    const PadStrap& strap = body_.straps[p];
     // The strap pulls the body point towards the pad: stiff along the body's normal, softer
     // across it (shear of skin and strap).
     const Eigen::Vector3d stretch_n = stretch.dot(n) * n;
@@ -201,9 +201,9 @@ void SimulatedOrthosis::apply_trunk() {
     const double q = d->qpos[a.qpos];
     const double qd = d->qvel[a.dof];
     // f_ext = K_st (φ_s − φ) with φ_s upright, scaled while guarding (eq. 3's environment).
-    const double own = guarding_level_ * (-profile_.stiffness_N_m_per_rad[h] * q -
-                                          profile_.damping_N_m_s_per_rad[h] * qd) -
-                       profile_.gravity_compensation * gravity_torque;
+    const double own = guarding_level_ * (-body_.stiffness_N_m_per_rad[h] * q -
+                                          body_.damping_N_m_s_per_rad[h] * qd) -
+                       body_.gravity_compensation * gravity_torque;
     own_torque_N_m_[h] = own;
     d->qfrc_applied[a.dof] += own;
   }
@@ -267,9 +267,9 @@ TrunkState SimulatedOrthosis::trunk() const {
 
 namespace {
 
-/// Places the profile's body in the model: segment masses, the T12–L1 height, and the body
+/// Places the held body in the model: segment masses, the T12–L1 height, and the body
 /// points where the pads touch in the neutral posture (the straps are fastened there).
-void apply_profile(mjModel& m, const TrunkLayout& t, const TrunkProfile& profile) {
+void apply_body(mjModel& m, const TrunkLayout& t, const Body& held) {
   const auto set_segment = [&](int body, const SegmentInertia& s) {
     m.body_mass[body] = s.mass_kg;
     for (int k = 0; k < 3; ++k) {
@@ -280,11 +280,11 @@ void apply_profile(mjModel& m, const TrunkLayout& t, const TrunkProfile& profile
     for (int k = 1; k < 4; ++k)
       m.body_iquat[4 * body + k] = 0.0;
   };
-  set_segment(t.lumbar_body, profile.lumbar);
-  set_segment(t.thoracic_body, profile.thoracic);
+  set_segment(t.lumbar_body, held.lumbar);
+  set_segment(t.thoracic_body, held.thoracic);
   m.body_pos[3 * t.thoracic_body + 0] = 0.0;
   m.body_pos[3 * t.thoracic_body + 1] = 0.0;
-  m.body_pos[3 * t.thoracic_body + 2] = profile.lumbar_length_m;
+  m.body_pos[3 * t.thoracic_body + 2] = held.lumbar_length_m;
   // The body's stiffness is applied in apply_trunk (so that guarding can scale it).
   for (const JointAddress& h : t.hinges) {
     m.jnt_stiffness[h.joint] = 0.0;
@@ -337,8 +337,8 @@ void perturb(mjModel& m, const OrthosisLayout& layout, const std::optional<Trunk
 /// and the stiffness K and damping C matrices of those forces at their strongest (guarding
 /// included). 1 is the limit; the factory refuses more than kMaxStabilityIndex.
 double explicit_stability_index(const mjModel& m, const OrthosisLayout& layout,
-                                const std::optional<TrunkLayout>& trunk,
-                                const TrunkProfile& profile, const JointMotors& motors) {
+                                const std::optional<TrunkLayout>& trunk, const Body& held,
+                                const JointMotors& motors) {
   MjDataPtr d = make_data(m);
   mj_forward(&m, d.get());
   const int nv = m.nv;
@@ -353,11 +353,11 @@ double explicit_stability_index(const mjModel& m, const OrthosisLayout& layout,
   for (std::size_t j = 0; j < kJointCount; ++j)
     c(layout.joints[j].dof, layout.joints[j].dof) += motors[j].back_emf_damping_N_m_s();
   if (trunk) {
-    const double factor = profile.guarding ? profile.guarding->factor : 1.0;
+    const double factor = held.guarding ? held.guarding->factor : 1.0;
     for (std::size_t h = 0; h < kTrunkHingeCount; ++h) {
       const int dof = trunk->hinges[h].dof;
-      k(dof, dof) += factor * profile.stiffness_N_m_per_rad[h];
-      c(dof, dof) += factor * profile.damping_N_m_s_per_rad[h];
+      k(dof, dof) += factor * held.stiffness_N_m_per_rad[h];
+      c(dof, dof) += factor * held.damping_N_m_s_per_rad[h];
     }
     using Jacobian = Eigen::Matrix<mjtNum, 3, Eigen::Dynamic, Eigen::RowMajor>;
     Jacobian tip(3, nv), body(3, nv);
@@ -365,7 +365,7 @@ double explicit_stability_index(const mjModel& m, const OrthosisLayout& layout,
       mj_jacSite(&m, d.get(), tip.data(), nullptr, layout.pad_sites[p]);
       mj_jacSite(&m, d.get(), body.data(), nullptr, trunk->body_sites[p]);
       const Eigen::MatrixXd relative = body - tip;
-      const PadStrap& s = profile.straps[p];
+      const PadStrap& s = held.straps[p];
       k += std::max(s.normal_N_per_m, s.tangential_N_per_m) * relative.transpose() * relative;
       c += std::max(s.normal_N_s_per_m, s.tangential_N_s_per_m) * relative.transpose() * relative;
     }
@@ -390,23 +390,22 @@ bool take(Result<T>& result, Diagnostics& diagnostics) {
 }  // namespace
 
 Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
-    const std::filesystem::path& models_dir, std::string_view profile,
+    const std::filesystem::path& models_dir, std::string_view body_name,
     const PlantOptions& options) {
-  Result<TrunkProfile> body = load_named_trunk_profile(models_dir, profile);
+  Result<Body> body = load_named_body(models_dir, body_name);
   if (!body.ok()) return Result<std::unique_ptr<SimulatedOrthosis>>::failure(body.diagnostics);
   return make_simulated_orthosis(models_dir, *body.value, options);
 }
 
 Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
-    const std::filesystem::path& models_dir, const TrunkProfile& profile,
-    const PlantOptions& options) {
+    const std::filesystem::path& models_dir, const Body& body, const PlantOptions& options) {
   using R = Result<std::unique_ptr<SimulatedOrthosis>>;
   Diagnostics diagnostics;
   Result<JointMotors> motors = load_joint_motors(models_dir / kMotorsFile);
   Result<SensorSettings> sensors = load_sensor_settings(models_dir / kSensorsFile);
   Result<NominalOrthosisModel> nominal = NominalOrthosisModel::load(models_dir);
   const std::filesystem::path model_file =
-      models_dir / (profile.kind == TrunkKind::none ? kOrthosisModelFile : kPlantModelFile);
+      models_dir / (body.kind == BodyKind::none ? kOrthosisModelFile : kPlantModelFile);
   Result<MjModelPtr> model = load_mjcf(model_file);
   const bool loaded = take(motors, diagnostics) & take(sensors, diagnostics) &
                       take(nominal, diagnostics) & take(model, diagnostics);
@@ -416,7 +415,7 @@ Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
   Result<OrthosisLayout> layout = OrthosisLayout::resolve(m, model_file.string());
   if (!take(layout, diagnostics)) return R::failure(std::move(diagnostics));
   std::optional<TrunkLayout> trunk_layout;
-  if (profile.kind != TrunkKind::none) {
+  if (body.kind != BodyKind::none) {
     Result<TrunkLayout> t = TrunkLayout::resolve(m, model_file.string());
     if (!take(t, diagnostics)) return R::failure(std::move(diagnostics));
     trunk_layout = *t.value;
@@ -461,7 +460,7 @@ Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
 
   m.opt.timestep = options.step_s;
   JointMotors plant_motors = *motors.value;
-  if (trunk_layout) apply_profile(m, *trunk_layout, profile);
+  if (trunk_layout) apply_body(m, *trunk_layout, body);
   perturb(m, *layout.value, trunk_layout, plant_motors, options);
   {
     MjDataPtr scratch = make_data(m);
@@ -470,10 +469,10 @@ Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
   if (trunk_layout) fasten_body_points(m, *layout.value, *trunk_layout);
   // Refuse a plant whose explicit forces would make it diverge at this step (half the limit).
   const double stability =
-      explicit_stability_index(m, *layout.value, trunk_layout, profile, plant_motors);
+      explicit_stability_index(m, *layout.value, trunk_layout, body, plant_motors);
   if (stability > kMaxStabilityIndex) {
     diagnostics.push_back(error_in(
-        profile.path,
+        body.path,
         fmt::format("this body is too light for its straps' stiffness and damping at a {} s plant "
                     "step (stability index {:.2f}, at most {}): use a smaller step, lighter "
                     "damping or a heavier body",
@@ -484,7 +483,7 @@ Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
   SimulatedOrthosis::Parts parts{std::move(*model.value),
                                  trunk_layout,
                                  *layout.value,
-                                 profile,
+                                 body,
                                  *motors.value,
                                  plant_motors,
                                  std::move(*nominal.value),

@@ -1,6 +1,6 @@
 // The simulated orthosis: the MuJoCo plant (models/plant.xml, or orthosis.xml alone for the
-// profile "none") with its 23 geared DC motors, the potentiometers and pad sensors of §3.2, and
-// the patient or dummy of a profile in models/patients/, strapped to the six pads by compliant
+// body "none") with its 23 geared DC motors, the potentiometers and pad sensors of §3.2, and
+// the body of models/bodies/ (a foam dummy or a volunteer), strapped to the six pads by compliant
 // connections so that the patient's resistance f_ext = K_st (φ_s − φ) of §2.2 arises at the pads
 // by itself. docs/plant.md describes the model as built.
 #pragma once
@@ -18,6 +18,7 @@
 #include "dsl/plan/joints.hpp"
 #include "dsl/plan/pads.hpp"
 #include "engine/model/plant.hpp"
+#include "engine/plant/body.hpp"
 #include "engine/plant/guarding_schedule.hpp"
 #include "engine/plant/joint_motors.hpp"
 #include "engine/plant/mujoco_model.hpp"
@@ -25,7 +26,6 @@
 #include "engine/plant/orthosis_layout.hpp"
 #include "engine/plant/plant_options.hpp"
 #include "engine/plant/sensor_chain.hpp"
-#include "engine/plant/trunk_profile.hpp"
 
 namespace dorsa::engine {
 
@@ -71,7 +71,7 @@ class SimulatedOrthosis final : public SimulatedPlant {
   /// The controllers' nominal model (eq. 11), from models/orthosis.xml.
   [[nodiscard]] NominalOrthosisModel& nominal_model() { return nominal_; }
 
-  [[nodiscard]] const TrunkProfile& profile() const { return profile_; }
+  [[nodiscard]] const Body& body() const { return body_; }
   [[nodiscard]] double time_s() const { return static_cast<double>(steps_) * step_s_; }
   [[nodiscard]] double step_s() const { return step_s_; }
   [[nodiscard]] const std::array<PadState, kPadCount>& pads() const { return pads_; }
@@ -103,7 +103,7 @@ class SimulatedOrthosis final : public SimulatedPlant {
   MjDataPtr data_;
   OrthosisLayout layout_;
   std::optional<TrunkLayout> trunk_layout_;  ///< empty for "none"
-  TrunkProfile profile_;
+  Body body_;
   JointMotors nominal_motors_;
   JointMotors plant_motors_;
   NominalOrthosisModel nominal_;
@@ -124,16 +124,15 @@ class SimulatedOrthosis final : public SimulatedPlant {
   std::vector<mjtNum> jac_body_;  ///< 3 × nv scratch
 };
 
-/// Makes the simulated orthosis with the body of models_dir/patients/<profile>.toml. Errors:
-/// an unknown profile (the diagnostic lists the valid ones), or any model or settings file that
+/// Makes the simulated orthosis with the body of models_dir/bodies/<body>.toml. Errors:
+/// an unknown body (the diagnostic lists the valid ones), or any model or settings file that
 /// is missing or wrong (with its file, line and column).
 [[nodiscard]] Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
-    const std::filesystem::path& models_dir, std::string_view profile,
+    const std::filesystem::path& models_dir, std::string_view body_name,
     const PlantOptions& options = {});
 
-/// The same with a profile already read (tests use bodies of their own).
+/// The same with a body already read (tests use bodies of their own).
 [[nodiscard]] Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
-    const std::filesystem::path& models_dir, const TrunkProfile& profile,
-    const PlantOptions& options = {});
+    const std::filesystem::path& models_dir, const Body& body, const PlantOptions& options = {});
 
 }  // namespace dorsa::engine

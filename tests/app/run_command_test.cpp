@@ -93,7 +93,7 @@ class RunCommand : public ::testing::Test {
 TEST_F(RunCommand, ATherapyRunsToItsEndAndIsRecordedAsAPrivateSession) {
   const std::string path = therapy(8.0);
   const ProcessResult r = run(
-      {"run", path, "--sim", "--dummy", "medium", "--sessions", sessions_.string(), "--seed", "7"});
+      {"run", path, "--sim", "--body", "medium", "--sessions", sessions_.string(), "--seed", "7"});
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path folder = last_line(r.out);
   ASSERT_TRUE(fs::is_directory(folder)) << r.out;
@@ -130,8 +130,8 @@ TEST_F(RunCommand, APatientsSessionsAreFiledUnderTheirId) {
   const std::string profile = script("p.toml",
                                      "id = \"p0042\"\nname = \"Test Patient\"\n\n[maxima]\n"
                                      "flexion_deg = 30\n");
-  const ProcessResult r = run({"run", therapy(8.0), "--sim", "--dummy", "none", "--patient",
-                               profile, "--sessions", sessions_.string()});
+  const ProcessResult r = run({"run", therapy(8.0), "--sim", "--body", "none", "--patient", profile,
+                               "--sessions", sessions_.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path folder = last_line(r.out);
   EXPECT_EQ(folder.parent_path().filename(), "p0042");
@@ -148,9 +148,11 @@ TEST_F(RunCommand, BadArgumentsGiveClearErrors) {
   };
   const std::vector<Case> cases{
       {{"run", good}, 2, "--sim"},
-      {{"run", good, "--sim", "--dummy", "mediun"},
+      {{"run", good, "--sim", "--body", "mediun"},
        2,
-       "unknown dummy 'mediun'; did you mean 'medium'? (the bodies are: "},
+       "unknown body 'mediun'; did you mean 'medium'? (the bodies are: "},
+      // The option's old name names the new one rather than running anything.
+      {{"run", good, "--sim", "--dummy", "soft"}, 2, "--dummy is now --body"},
       {{"run", good, "--sim", "--controller", "twistng"},
        2,
        "unknown controller 'twistng'; did you mean 'twisting'?"},
@@ -175,7 +177,7 @@ TEST_F(RunCommand, BadArgumentsGiveClearErrors) {
 }
 
 TEST_F(RunCommand, SigintStopsTheTherapyAlongItsPath) {
-  Process p(dorsa({"run", therapy(24.0), "--sim", "--dummy", "soft", "--realtime", "--sessions",
+  Process p(dorsa({"run", therapy(24.0), "--sim", "--body", "soft", "--realtime", "--sessions",
                    sessions_.string()}),
             dir_);
   ASSERT_TRUE(p.wait_for_output("segments", std::chrono::seconds(20))) << p.err();
@@ -196,7 +198,7 @@ TEST_F(RunCommand, SigintStopsTheTherapyAlongItsPath) {
 }
 
 TEST_F(RunCommand, ASecondSignalIsAnEmergencyStop) {
-  Process p(dorsa({"run", therapy(24.0), "--sim", "--dummy", "soft", "--realtime", "--sessions",
+  Process p(dorsa({"run", therapy(24.0), "--sim", "--body", "soft", "--realtime", "--sessions",
                    sessions_.string()}),
             dir_);
   ASSERT_TRUE(p.wait_for_output("segments", std::chrono::seconds(20))) << p.err();
@@ -214,7 +216,7 @@ TEST_F(RunCommand, ASigkillLosesAtMostTheLastSecondAndTheSessionIsFoundInterrupt
   std::mt19937 random(20261212);
   for (int attempt = 0; attempt < 3; ++attempt) {
     const fs::path sessions = sessions_ / std::to_string(attempt);
-    Process p(dorsa({"run", therapy(40.0), "--sim", "--dummy", "medium", "--realtime", "--sessions",
+    Process p(dorsa({"run", therapy(40.0), "--sim", "--body", "medium", "--realtime", "--sessions",
                      sessions.string()}),
               dir_);
     ASSERT_TRUE(p.wait_for_output("segments", std::chrono::seconds(20))) << p.err();

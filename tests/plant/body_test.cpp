@@ -1,4 +1,4 @@
-// The bodies the orthosis holds (models/patients/*.toml): the profiles load or say why not, the
+// The bodies the orthosis holds (models/bodies/*.toml): the profiles load or say why not, the
 // foam dummies are light and as stiff as their foam, the volunteers carry their own trunk and
 // resist with K_st, guarding comes and goes by seed, and the pads read nothing at neutral and more
 // the further the orthosis is from the body.
@@ -26,21 +26,20 @@ using plant_testing::TruthPd;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 TEST(Bodies, EveryProfileLoads) {
-  EXPECT_EQ(
-      trunk_profile_names(models_dir()),
-      (std::vector<std::string>{"firm", "medium", "none", "soft", "volunteer1", "volunteer2"}));
-  EXPECT_EQ(load_profile("none").kind, TrunkKind::none);
-  EXPECT_EQ(load_profile("soft").kind, TrunkKind::foam);
-  EXPECT_EQ(load_profile("volunteer2").kind, TrunkKind::volunteer);
-  EXPECT_TRUE(load_profile("volunteer1").guarding.has_value());
-  EXPECT_FALSE(load_profile("medium").guarding.has_value());
+  EXPECT_EQ(body_names(models_dir()), (std::vector<std::string>{"firm", "medium", "none", "soft",
+                                                                "volunteer1", "volunteer2"}));
+  EXPECT_EQ(named_body("none").kind, BodyKind::none);
+  EXPECT_EQ(named_body("soft").kind, BodyKind::foam);
+  EXPECT_EQ(named_body("volunteer2").kind, BodyKind::volunteer);
+  EXPECT_TRUE(named_body("volunteer1").guarding.has_value());
+  EXPECT_FALSE(named_body("medium").guarding.has_value());
 }
 
 TEST(Bodies, AnUnknownProfileListsTheValidOnes) {
   auto plant = make_simulated_orthosis(models_dir(), "mediun", PlantOptions{});
   ASSERT_FALSE(plant.ok());
   EXPECT_EQ(plant.diagnostics.front().message,
-            "unknown patient profile 'mediun'; the profiles are: firm, medium, none, soft, "
+            "unknown body 'mediun'; the bodies are: firm, medium, none, soft, "
             "volunteer1, volunteer2");
 }
 
@@ -48,13 +47,13 @@ TEST(Bodies, ABrokenProfileSaysWhereAndWhy) {
   const std::filesystem::path file =
       std::filesystem::temp_directory_path() / "dorsa-broken-profile.toml";
   {
-    std::ifstream in(models_dir() / "patients" / "volunteer1.toml");
+    std::ifstream in(models_dir() / "bodies" / "volunteer1.toml");
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     text.replace(text.find("mass_kg = 8.71"), 14, "mass_kg = -8.7");
     text.replace(text.find("factor = 3.0"), 12, "factr = 3.0");
     std::ofstream(file) << text;
   }
-  auto profile = load_trunk_profile(file);
+  auto profile = load_body(file);
   ASSERT_FALSE(profile.ok());
   std::string all;
   for (const Diagnostic& d : profile.diagnostics)
@@ -96,7 +95,7 @@ TEST(Bodies, FoamDummiesAreLightWithTheirFoamsStiffness) {
       std::pair{"soft", foam_figures(25.0, 19.5e3)}, std::pair{"medium", foam_figures(40.0, 50e3)},
       std::pair{"firm", foam_figures(60.0, 112.5e3)}};
   for (const auto& [name, expected] : dummies) {
-    const TrunkProfile p = load_profile(name);
+    const Body p = named_body(name);
     EXPECT_NEAR(p.lumbar.mass_kg, expected.lumbar_kg, 1e-9) << name;
     EXPECT_NEAR(p.thoracic.mass_kg, expected.thoracic_kg, 1e-9) << name;
     EXPECT_LT(p.lumbar.mass_kg + p.thoracic.mass_kg, 1.5) << name;  // foam carries nothing
@@ -135,20 +134,20 @@ TEST(Bodies, EachDummyResistsWithItsFoamsStiffness) {
     auto plant = make_plant(name, exact_options());
     ASSERT_TRUE(plant);
     const std::array<double, kTrunkHingeCount> k = measured_stiffness(*plant, {15.0, 0.0, 0.0});
-    const TrunkProfile& p = plant->profile();
+    const Body& p = plant->body();
     EXPECT_NEAR(k[0], p.stiffness_N_m_per_rad[0], 0.03 * p.stiffness_N_m_per_rad[0]) << name;
     EXPECT_NEAR(k[3], p.stiffness_N_m_per_rad[3], 0.03 * p.stiffness_N_m_per_rad[3]) << name;
   }
   auto medium = make_plant("medium", exact_options());
   const std::array<double, kTrunkHingeCount> side = measured_stiffness(*medium, {0.0, 12.0, 0.0});
-  const TrunkProfile& p = medium->profile();
+  const Body& p = medium->body();
   EXPECT_NEAR(side[1], p.stiffness_N_m_per_rad[1], 0.03 * p.stiffness_N_m_per_rad[1]);
   EXPECT_NEAR(side[4], p.stiffness_N_m_per_rad[4], 0.03 * p.stiffness_N_m_per_rad[4]);
 }
 
 TEST(Bodies, VolunteersCarryTheirOwnTrunkWithoutTheOrthosis) {
   for (const char* name : {"volunteer1", "volunteer2"}) {
-    TrunkProfile alone = load_profile(name);
+    Body alone = named_body(name);
     for (PadStrap& strap : alone.straps)
       strap = PadStrap{};  // unstrapped
     auto plant = make_plant(alone, exact_options());
@@ -158,7 +157,7 @@ TEST(Bodies, VolunteersCarryTheirOwnTrunkWithoutTheOrthosis) {
       EXPECT_LT(std::abs(a), 0.01) << name;
 
     // A limp trunk (no postural control of its weight) would not stay upright.
-    TrunkProfile limp = alone;
+    Body limp = alone;
     limp.gravity_compensation = 0.0;
     auto falls = make_plant(limp, exact_options());
     falls->advance(5.0);
@@ -175,7 +174,7 @@ TEST(Bodies, AVolunteerResistsWithKst) {
   plant_testing::follow(pd, *plant, pad_map(), kNeutral, flexed, 4.0, &extremes);
   pd.hold(pad_map().joints_deg(flexed), 3.0, &extremes);
   const TrunkState trunk = plant->trunk();
-  const TrunkProfile& p = plant->profile();
+  const Body& p = plant->body();
   // The volunteer's muscles carry the weight, so the pads' torque is K_st (φ_s − φ) alone.
   for (std::size_t h : {0u, 3u}) {
     const double expected = p.stiffness_N_m_per_rad[h] * trunk.angle_deg[h] * kDeg;

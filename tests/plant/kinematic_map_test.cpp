@@ -159,8 +159,8 @@ TEST(PadKinematicMap, TheFilesArmRowsAreTheFirstOrderPartAndItsLimitsLeaveMargin
 /// A ghost of a volunteer's trunk: their geometry and straps, but no stiffness, no damping and a
 /// hundredth of their mass, so that it goes wherever the pads take it. Any strap stretch is then
 /// the orthosis disagreeing with itself (or with the body's geometry), not the body resisting.
-TrunkProfile ghost(const std::string& name) {
-  TrunkProfile p = load_profile(name);
+Body ghost(const std::string& name) {
+  Body p = named_body(name);
   p.stiffness_N_m_per_rad.fill(0.0);
   p.damping_N_m_s_per_rad.fill(0.0);
   for (SegmentInertia* s : {&p.lumbar, &p.thoracic}) {

@@ -38,7 +38,7 @@ inline std::unique_ptr<SimulatedOrthosis> make_plant(const std::string& profile,
   return plant.ok() ? std::move(*plant.value) : nullptr;
 }
 
-inline std::unique_ptr<SimulatedOrthosis> make_plant(const TrunkProfile& profile,
+inline std::unique_ptr<SimulatedOrthosis> make_plant(const Body& profile,
                                                      const PlantOptions& options) {
   auto plant = make_simulated_orthosis(models_dir(), profile, options);
   EXPECT_TRUE(plant.ok());
@@ -47,10 +47,10 @@ inline std::unique_ptr<SimulatedOrthosis> make_plant(const TrunkProfile& profile
   return plant.ok() ? std::move(*plant.value) : nullptr;
 }
 
-inline TrunkProfile load_profile(const std::string& name) {
-  auto profile = load_named_trunk_profile(models_dir(), name);
+inline Body named_body(const std::string& name) {
+  auto profile = load_named_body(models_dir(), name);
   EXPECT_TRUE(profile.ok());
-  return profile.ok() ? *profile.value : TrunkProfile{};
+  return profile.ok() ? *profile.value : Body{};
 }
 
 /// The map the plant tests follow, loaded once per test binary (it solves the arms' inverse

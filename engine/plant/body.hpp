@@ -1,4 +1,4 @@
-// The body the orthosis holds in simulation, from models/patients/<name>.toml: nothing ("none"),
+// The body the orthosis holds in simulation, from models/bodies/<name>.toml: nothing ("none"),
 // one of the polyurethane foam dummies of §3.2, or a volunteer who holds their own trunk. Every
 // value is explained in its file and in docs/plant.md.
 #pragma once
@@ -19,7 +19,7 @@
 
 namespace dorsa::engine {
 
-enum class TrunkKind : std::uint8_t {
+enum class BodyKind : std::uint8_t {
   none,       ///< no body: the orthosis moves freely
   foam,       ///< a passive polyurethane dummy: light, elastic, carries nothing
   volunteer,  ///< a person: carries their own weight, resists with K_st, guards now and then
@@ -60,11 +60,11 @@ struct FoamMaterial {
   double loss_factor = 0.0;
 };
 
-struct TrunkProfile {
+struct Body {
   std::string name;  ///< the file's stem, e.g. "medium"
   std::string description;
   std::string path;
-  TrunkKind kind = TrunkKind::none;
+  BodyKind kind = BodyKind::none;
   double lumbar_length_m = 0.20;  ///< L5–S1 to T12–L1: where trunk_thoracic sits on trunk_lumbar
   SegmentInertia lumbar;
   SegmentInertia thoracic;
@@ -78,16 +78,16 @@ struct TrunkProfile {
   std::optional<FoamMaterial> foam;
 };
 
-inline constexpr std::string_view kPatientsFolder = "patients";
+inline constexpr std::string_view kBodiesFolder = "bodies";
 
-/// Reads one profile file.
-[[nodiscard]] Result<TrunkProfile> load_trunk_profile(const std::filesystem::path& file);
+/// Reads one body file.
+[[nodiscard]] Result<Body> load_body(const std::filesystem::path& file);
 
-/// The profiles in models_dir/patients, sorted.
-[[nodiscard]] std::vector<std::string> trunk_profile_names(const std::filesystem::path& models_dir);
+/// The bodies in models_dir/bodies, sorted.
+[[nodiscard]] std::vector<std::string> body_names(const std::filesystem::path& models_dir);
 
-/// models_dir/patients/<name>.toml; an unknown name is an error that lists the valid ones.
-[[nodiscard]] Result<TrunkProfile> load_named_trunk_profile(const std::filesystem::path& models_dir,
-                                                            std::string_view name);
+/// models_dir/bodies/<name>.toml; an unknown name is an error that lists the valid ones.
+[[nodiscard]] Result<Body> load_named_body(const std::filesystem::path& models_dir,
+                                           std::string_view name);
 
 }  // namespace dorsa::engine

@@ -1,4 +1,4 @@
-#include "engine/plant/trunk_profile.hpp"
+#include "engine/plant/body.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -21,7 +21,7 @@ constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 /// cantilever under a pure moment, k = E·I/L (bending) and G·J/L (torsion); the pads press the
 /// foam as rigid discs on an elastic half-space (Sneddon: k_n = 2·E·a/(1 − ν²); Mindlin:
 /// k_t = 8·G·a/(2 − ν)). docs/plant.md, "Foam dummies".
-void read_foam(TomlReader& reader, const toml::table& root, TrunkProfile& profile) {
+void read_foam(TomlReader& reader, const toml::table& root, Body& body) {
   FoamMaterial foam;
   double depth_m = 0.2, width_m = 0.3, thoracic_length_m = 0.25, contact_radius_m = 0.04;
   double reference_Hz = 1.0, strap_damping = 0.0;
@@ -39,7 +39,7 @@ void read_foam(TomlReader& reader, const toml::table& root, TrunkProfile& profil
     reader.allow_only(*t, {"depth_m", "width_m", "lumbar_length_m", "thoracic_length_m"}, w);
     depth_m = reader.number(*t, "depth_m", 0.02, 1.0, w).value_or(depth_m);
     width_m = reader.number(*t, "width_m", 0.02, 1.0, w).value_or(width_m);
-    profile.lumbar_length_m = reader.number(*t, "lumbar_length_m", 0.05, 0.5, w).value_or(0.2);
+    body.lumbar_length_m = reader.number(*t, "lumbar_length_m", 0.05, 0.5, w).value_or(0.2);
     thoracic_length_m = reader.number(*t, "thoracic_length_m", 0.05, 0.8, w).value_or(0.25);
   }
   if (const toml::table* t = reader.table(root, "pads", "")) {
@@ -67,8 +67,8 @@ void read_foam(TomlReader& reader, const toml::table& root, TrunkProfile& profil
                        s.mass_kg * (a * a + b * b) / 4.0};
     return s;
   };
-  profile.lumbar = segment(profile.lumbar_length_m);
-  profile.thoracic = segment(thoracic_length_m);
+  body.lumbar = segment(body.lumbar_length_m);
+  body.thoracic = segment(thoracic_length_m);
 
   const double e = foam.youngs_modulus_Pa;
   const double g = e / (2.0 * (1.0 + foam.poisson_ratio));
@@ -76,15 +76,15 @@ void read_foam(TomlReader& reader, const toml::table& root, TrunkProfile& profil
   const double i_side = std::numbers::pi * b * a * a * a / 4.0;     // bending about x
   const double j_torsion = std::numbers::pi * a * a * a * b * b * b / (a * a + b * b);
   const double omega = 2.0 * std::numbers::pi * reference_Hz;
-  const std::array<double, 2> lengths{profile.lumbar_length_m, thoracic_length_m};
+  const std::array<double, 2> lengths{body.lumbar_length_m, thoracic_length_m};
   for (std::size_t level = 0; level < 2; ++level) {
     const double l = lengths[level];
     const std::array<double, 3> k{e * i_flexion / l, e * i_side / l, g * j_torsion / l};
     for (std::size_t axis = 0; axis < 3; ++axis) {
-      profile.stiffness_N_m_per_rad[3 * level + axis] = k[axis];
+      body.stiffness_N_m_per_rad[3 * level + axis] = k[axis];
       // Hysteretic loss η as the viscous damping that dissipates as much at the reference
       // frequency: c = η·k/ω.
-      profile.damping_N_m_s_per_rad[3 * level + axis] = foam.loss_factor * k[axis] / omega;
+      body.damping_N_m_s_per_rad[3 * level + axis] = foam.loss_factor * k[axis] / omega;
     }
   }
   PadStrap strap;
@@ -93,9 +93,9 @@ void read_foam(TomlReader& reader, const toml::table& root, TrunkProfile& profil
   strap.tangential_N_per_m = 8.0 * g * contact_radius_m / (2.0 - foam.poisson_ratio);
   strap.normal_N_s_per_m = strap_damping;
   strap.tangential_N_s_per_m = strap_damping;
-  profile.straps.fill(strap);
-  profile.gravity_compensation = 0.0;
-  profile.foam = foam;
+  body.straps.fill(strap);
+  body.gravity_compensation = 0.0;
+  body.foam = foam;
 }
 
 void read_segment(TomlReader& reader, const toml::table& parent, std::string_view key,
@@ -124,13 +124,13 @@ void read_per_hinge(TomlReader& reader, const toml::table& parent, std::string_v
     into[h] = scale * reader.number(*t, kTrunkHingeNames[h], 0.0, max, where).value_or(0.0);
 }
 
-void read_volunteer(TomlReader& reader, const toml::table& root, TrunkProfile& profile) {
+void read_volunteer(TomlReader& reader, const toml::table& root, Body& body) {
   if (const toml::table* t = reader.table(root, "segments", "")) {
     reader.allow_only(*t, {"lumbar_length_m", "lumbar", "thoracic"}, "[segments]");
-    profile.lumbar_length_m =
+    body.lumbar_length_m =
         reader.number(*t, "lumbar_length_m", 0.05, 0.5, "[segments]").value_or(0.2);
-    read_segment(reader, *t, "lumbar", profile.lumbar);
-    read_segment(reader, *t, "thoracic", profile.thoracic);
+    read_segment(reader, *t, "lumbar", body.lumbar);
+    read_segment(reader, *t, "thoracic", body.thoracic);
   }
   if (const toml::table* t = reader.table(root, "resistance", "")) {
     reader.allow_only(*t,
@@ -138,10 +138,10 @@ void read_volunteer(TomlReader& reader, const toml::table& root, TrunkProfile& p
                       "[resistance]");
     // Per degree in the file, per radian inside.
     read_per_hinge(reader, *t, "stiffness_N_m_per_deg", kDegPerRad, 100.0,
-                   profile.stiffness_N_m_per_rad);
+                   body.stiffness_N_m_per_rad);
     read_per_hinge(reader, *t, "damping_N_m_s_per_deg", kDegPerRad, 10.0,
-                   profile.damping_N_m_s_per_rad);
-    profile.gravity_compensation =
+                   body.damping_N_m_s_per_rad);
+    body.gravity_compensation =
         reader.number(*t, "gravity_compensation", 0.0, 1.0, "[resistance]").value_or(1.0);
   }
   if (const toml::table* t = reader.table(root, "pads", "")) {
@@ -162,7 +162,7 @@ void read_volunteer(TomlReader& reader, const toml::table& root, TrunkProfile& p
           reader.number(*r, "tangential_N_s_per_m", 0.0, 1e4, where).value_or(0);
       for (std::size_t p = 0; p < kPadCount; ++p)
         if (region_name(pad_region(p)) == (region == "hips" ? "pelvis" : region))
-          profile.straps[p] = strap;
+          body.straps[p] = strap;
     }
   }
   if (root.get("guarding") != nullptr) {
@@ -179,70 +179,68 @@ void read_volunteer(TomlReader& reader, const toml::table& root, TrunkProfile& p
     g.ramp_s = reader.number(*t, "ramp_s", 0.0, 10.0, w).value_or(0.2);
     if (g.max_duration_s < g.min_duration_s)
       reader.error_at(t->source(), "[guarding]: max_duration_s is below min_duration_s");
-    profile.guarding = g;
+    body.guarding = g;
   }
 }
 
 }  // namespace
 
-Result<TrunkProfile> load_trunk_profile(const std::filesystem::path& file) {
+Result<Body> load_body(const std::filesystem::path& file) {
   TomlReader reader{file};
-  if (!reader.ok()) return Result<TrunkProfile>::failure(reader.take_diagnostics());
+  if (!reader.ok()) return Result<Body>::failure(reader.take_diagnostics());
   const toml::table& root = reader.root();
-  TrunkProfile profile;
-  profile.name = file.stem().string();
-  profile.path = file.string();
-  profile.description = reader.string(root, "description", "").value_or("");
+  Body body;
+  body.name = file.stem().string();
+  body.path = file.string();
+  body.description = reader.string(root, "description", "").value_or("");
   const std::string kind = reader.string(root, "kind", "").value_or("");
   if (kind == "none") {
-    profile.kind = TrunkKind::none;
+    body.kind = BodyKind::none;
     reader.allow_only(root, {"kind", "description"}, "");
   } else if (kind == "foam") {
-    profile.kind = TrunkKind::foam;
+    body.kind = BodyKind::foam;
     reader.allow_only(root, {"kind", "description", "foam", "shape", "pads", "damping"}, "");
-    read_foam(reader, root, profile);
+    read_foam(reader, root, body);
   } else if (kind == "volunteer") {
-    profile.kind = TrunkKind::volunteer;
+    body.kind = BodyKind::volunteer;
     reader.allow_only(root,
                       {"kind", "description", "stature_m", "mass_kg", "segments", "resistance",
                        "pads", "guarding"},
                       "");
     reader.number(root, "stature_m", 0.5, 2.5, "");
     reader.number(root, "mass_kg", 10.0, 300.0, "");
-    read_volunteer(reader, root, profile);
+    read_volunteer(reader, root, body);
   } else if (root.get("kind") != nullptr && root.get("kind")->is_string()) {
     reader.error_at(root.get("kind")->source(),
-                    fmt::format("unknown kind '{}': a profile is \"none\", \"foam\" or "
+                    fmt::format("unknown kind '{}': a body is \"none\", \"foam\" or "
                                 "\"volunteer\"",
                                 kind));
   }
-  if (!reader.ok()) return Result<TrunkProfile>::failure(reader.take_diagnostics());
-  return Result<TrunkProfile>::success(std::move(profile));
+  if (!reader.ok()) return Result<Body>::failure(reader.take_diagnostics());
+  return Result<Body>::success(std::move(body));
 }
 
-std::vector<std::string> trunk_profile_names(const std::filesystem::path& models_dir) {
+std::vector<std::string> body_names(const std::filesystem::path& models_dir) {
   std::vector<std::string> names;
   std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(models_dir / kPatientsFolder, ec)) {
+  for (const auto& entry : std::filesystem::directory_iterator(models_dir / kBodiesFolder, ec)) {
     if (entry.path().extension() == ".toml") names.push_back(entry.path().stem().string());
   }
   std::sort(names.begin(), names.end());
   return names;
 }
 
-Result<TrunkProfile> load_named_trunk_profile(const std::filesystem::path& models_dir,
-                                              std::string_view name) {
-  const std::vector<std::string> names = trunk_profile_names(models_dir);
+Result<Body> load_named_body(const std::filesystem::path& models_dir, std::string_view name) {
+  const std::vector<std::string> names = body_names(models_dir);
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     Diagnostic d;
-    d.path = (models_dir / kPatientsFolder).string();
-    d.message = names.empty()
-                    ? fmt::format("unknown patient profile '{}': no profiles in this folder", name)
-                    : fmt::format("unknown patient profile '{}'; the profiles are: {}", name,
-                                  fmt::join(names, ", "));
-    return Result<TrunkProfile>::failure({std::move(d)});
+    d.path = (models_dir / kBodiesFolder).string();
+    d.message = names.empty() ? fmt::format("unknown body '{}': no bodies in this folder", name)
+                              : fmt::format("unknown body '{}'; the bodies are: {}", name,
+                                            fmt::join(names, ", "));
+    return Result<Body>::failure({std::move(d)});
   }
-  return load_trunk_profile(models_dir / kPatientsFolder / (std::string{name} + ".toml"));
+  return load_body(models_dir / kBodiesFolder / (std::string{name} + ".toml"));
 }
 
 }  // namespace dorsa::engine
