@@ -34,7 +34,7 @@ void render(std::ostream& out, const Diagnostic& diagnostic, std::string_view so
 /// All of them, reading the source's lines once.
 void render(std::ostream& out, const Diagnostics& diagnostics, std::string_view source);
 
-/// `examples/x.dorsa: ok, 54 segments, 9:46 (586.0 s), peak speed 7.52 deg/s, 1 warning`
+/// `x.dorsa: ok, 54 segments, 9:46 (586.0 s), peak speed 7.52 deg/s, 1 warning`
 std::string summary_line(const Plan& plan, std::size_t warnings);
 
 /// Highest speed any trunk axis reaches in the plan, deg/s.

@@ -1,8 +1,8 @@
 <!--
   The Dorsa back orthosis: a 5-joint spinal column behind the patient and six 3-joint arms
-  (paper §2.1, Fig. 1–4; structure, names and conventions from ORTHOSIS-GEOMETRY.md; every number
+  (paper §2.1, Fig. 1–4; structure, names and conventions in docs/kinematics.md; every number
   is explained in docs/plant.md). This file is the orthosis alone: the controllers' nominal model
-  (engine/plant/nominal_orthosis_model) loads it as it is, and plant.xml adds the patient's trunk.
+  (engine/plant/nominal_orthosis_model.hpp) loads it as it is, and plant.xml adds the patient's trunk.
 
   World frame: x forward (anterior), y to the patient's left, z up, origin at the centre of the
   L5–S1 joint. Every body frame is parallel to the world frame in the neutral posture, where every

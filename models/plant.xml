@@ -1,6 +1,6 @@
 <!--
   The simulated plant: the orthosis (orthosis.xml, included as it is) and the patient's trunk that
-  its six pads hold (ORTHOSIS-GEOMETRY.md, docs/plant.md). The trunk written here is the design
+  its six pads hold (docs/plant.md). The trunk written here is the design
   body, the 1.70 m, 80 kg adult the orthosis is dimensioned for (paper §2.1); a profile in
   models/bodies/ (engine/plant/body) replaces its masses, joint centre heights,
   stiffness and damping when the plant is made, so the same file serves the foam dummies and both
@@ -15,7 +15,7 @@
   Body points: one site per pad where that pad is strapped to the body, its z axis the body's
   inward surface normal there. The pads are attached in the neutral posture, so each body point is
   where its pad sits with every joint at 0; the plant recomputes them from the pads for a body of
-  another build. The pads are compliant straps (engine/plant/pad_coupling), not welds.
+  another build. The pads are compliant straps (engine/plant/simulated_orthosis.cpp), not welds.
 -->
 <mujoco model="dorsa-plant">
   <include file="orthosis.xml"/>

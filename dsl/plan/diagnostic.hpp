@@ -1,5 +1,6 @@
 // Diagnostics about input files (scripts, patient profiles, model settings), and the Result that
-// carries them beside a value. Data only: dsl/diagnostics.hpp renders them with the source line.
+// carries them beside a value. Data only: dsl::render (dsl/dsl.hpp, dsl/diagnostics.cpp) prints
+// them with the source line.
 #pragma once
 
 #include <cstdint>

@@ -76,7 +76,8 @@ PadConsistentKinematicMap::~PadConsistentKinematicMap() = default;
 
 std::array<double, 6> PadConsistentKinematicMap::trunk_hinges_deg(
     const TrunkPosture& posture) const {
-  // The trunk bends at the column's levels by the column's angles (ORTHOSIS-GEOMETRY.md).
+  // The trunk bends at the column's levels by the column's angles (docs/kinematics.md, "The
+  // column").
   const JointVector q = linear_.joints_deg(posture);
   const auto alpha = [&](std::size_t k) {
     return q[static_cast<Eigen::Index>(column_joint_index(k))];

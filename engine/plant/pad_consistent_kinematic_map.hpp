@@ -2,7 +2,7 @@
 // the linear map's biomechanical shares (models/kinematic-map.toml), the design body's trunk bent
 // by the same shares at the same levels, and each arm's three joints the inverse kinematics that
 // puts its pad where that trunk's body point is. With it, references never make the 23 motors
-// fight each other through the pads (CONTROL-NOTES.md, "Over-actuation through the pads").
+// fight each other through the pads (docs/kinematics.md, "The arms: keeping each pad on the body").
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // The linear kinematic map of models/kinematic-map.toml: each joint moves a fixed number of
 // degrees per degree of each trunk axis (docs/kinematics.md). Neutral maps to all joints at 0,
-// as the orthosis model is built (ORTHOSIS-GEOMETRY.md).
+// as the orthosis model is built (models/orthosis.xml).
 #pragma once
 
 #include <filesystem>

@@ -1,9 +1,9 @@
 // engine/trajectory: the joint references of a plan (docs/references.md) and the linear kinematic
 // map of models/ (docs/kinematics.md).
 //
-//   const Result<LinearKinematicMap> map = load_linear_kinematic_map(models /
-//   kKinematicMapFileName); const Result<ReferenceTrajectory> reference =
-//   ReferenceTrajectory::build(plan, *map.value); ReferenceCursor cursor;  // one per reader
+//   const auto map = load_linear_kinematic_map(models / kKinematicMapFileName);
+//   const auto reference = ReferenceTrajectory::build(plan, *map.value);
+//   ReferenceCursor cursor;  // one per reader
 //   ReferenceSample sample;
 //   reference.value->at(t_s, cursor, sample);  // every tick: θ*, θ̇*, θ̈* of the 23 joints
 #pragma once

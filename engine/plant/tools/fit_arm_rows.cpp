@@ -1,7 +1,7 @@
 // dorsa-fit-arm-rows: fits the first-order arm rows of models/kinematic-map.toml to the
 // pad-keeping inverse kinematics of the orthosis model and checks the joints' mechanical ranges
 // over the clinical posture box. Prints the rows in the file's format for the plant engineer to
-// paste (the test tests/plant/arm_rows_test.cpp keeps the file within tolerance of them).
+// paste (tests/plant/kinematic_map_test.cpp keeps the file within tolerance of them).
 #include <cstdio>
 #include <filesystem>
 #include <string>
