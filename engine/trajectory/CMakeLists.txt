@@ -1,7 +1,6 @@
 # dorsa_engine_trajectory: the corrected sigmoid (eq. 24–28), the phase every joint of a segment
 # shares, the linear kinematic map of models/, and the immutable reference trajectory.
 add_library(dorsa_engine_trajectory STATIC
-  sigmoid_segment.cpp
   segment_phase.cpp
   linear_kinematic_map.cpp
   joint_path_table.cpp

@@ -13,4 +13,3 @@
 #include "engine/trajectory/reference_csv.hpp"
 #include "engine/trajectory/reference_trajectory.hpp"
 #include "engine/trajectory/segment_phase.hpp"
-#include "engine/trajectory/sigmoid_segment.hpp"

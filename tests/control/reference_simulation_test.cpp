@@ -21,7 +21,7 @@
 
 #include "engine/control/super_twisting_differentiator.hpp"
 #include "engine/control/twisting_controller.hpp"
-#include "engine/trajectory/sigmoid_segment.hpp"
+#include "tests/support/sigmoid_move.hpp"
 
 namespace dorsa::engine {
 namespace {
@@ -43,7 +43,7 @@ struct Figures {
 
 Figures simulate(const Scheme& scheme, bool sensor, std::uint32_t seed) {
   constexpr double T = 0.01;
-  const SigmoidSegment reference(0.0, 45.0, 6.0, 2.0);
+  const SigmoidMove reference{0.0, 45.0, SegmentPhase(6.0, 2.0)};
   const TwistingController law({70.0, 35.0}, scheme.law, T);
   const SuperTwistingDifferentiator differentiator(SuperTwistingGains::levant(scheme.lipschitz),
                                                    scheme.differentiator, T);

@@ -9,7 +9,7 @@
 
 #include "engine/control/joint_controller.hpp"
 #include "engine/model/dc_motor.hpp"
-#include "engine/trajectory/sigmoid_segment.hpp"
+#include "tests/support/sigmoid_move.hpp"
 
 namespace dorsa::engine::testing {
 
@@ -101,7 +101,7 @@ inline RunFigures run_single_joint(const JointControlSettings& settings, const D
   constexpr int kSubsteps = 20;  // 0.5 ms: the back-EMF's time constant is ≥ 10 ms
   const JointController controller(settings, motor, T);
   JointControlState state;
-  const SigmoidSegment reference(0.0, 45.0, 6.0, 4.0 * 2.9932228461263808 / 6.0);
+  const SigmoidMove reference{0.0, 45.0, SegmentPhase(6.0)};  // k·d = 4·acosh(10)
   Potentiometer sensor;
   sensor.noise_deg = spec.noise_deg;
   sensor.step_deg = spec.step_deg;

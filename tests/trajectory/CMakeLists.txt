@@ -1,6 +1,6 @@
 dorsa_add_test(trajectory_tests
   SOURCES
-    sigmoid_segment_test.cpp
+    errata_sigmoid_test.cpp
     segment_phase_test.cpp
     linear_kinematic_map_test.cpp
     joint_path_table_test.cpp

@@ -6,15 +6,18 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include "dsl/language_limits.hpp"
 #include "dsl/plan/segment_shape.hpp"
-#include "engine/trajectory/sigmoid_segment.hpp"
 
 namespace dorsa::engine {
 namespace {
 
-/// Durations from 0.1 s to 10 min, the language's range.
+/// Durations of the language's whole range, one tick (0.01 s) to 10 min in hundredths, with the
+/// ends as often as everything in between: the shortest is where rounding bites.
 rc::Gen<double> durations() {
-  return rc::gen::map(rc::gen::inRange(1, 6001), [](int tenths) { return tenths / 10.0; });
+  return rc::gen::oneOf(
+      rc::gen::element(dsl::kControlTick_s, 2.0 * dsl::kControlTick_s, dsl::kMaxSegmentDuration_s),
+      rc::gen::map(rc::gen::inRange(1, 60001), [](int hundredths) { return hundredths / 100.0; }));
 }
 
 RC_GTEST_PROP(SegmentPhaseProperty, EndpointsAndMidpointAreExact, ()) {
@@ -73,21 +76,6 @@ RC_GTEST_PROP(SegmentPhaseProperty, DerivativesMatchFiniteDifferences, ()) {
   RC_ASSERT(std::abs(fd_rate - s.dp_dt_per_s) <= 1e-6 * phase.peak_rate_per_s());
   RC_ASSERT(std::abs(fd_acceleration - s.d2p_dt2_per_s2) <=
             1e-6 * phase.peak_acceleration_per_s2());
-}
-
-RC_GTEST_PROP(SegmentPhaseProperty, IsTheUnitSigmoidSegmentWithK4Acosh10OverD, ()) {
-  const double d = *durations();
-  const SegmentPhase phase(d);
-  const SigmoidSegment unit(0.0, 1.0, d, sigmoid_steepness_per_s(d));
-  for (int i = 0; i <= 20; ++i) {
-    const double tau = d * i / 20.0;
-    const SigmoidState s = unit.state(tau);
-    const PhaseState p = phase.at(tau);
-    RC_ASSERT(std::abs(s.position - p.p) <= 1e-14);
-    RC_ASSERT(std::abs(s.velocity - p.dp_dt_per_s) <= 1e-13 * phase.peak_rate_per_s());
-    RC_ASSERT(std::abs(s.acceleration - p.d2p_dt2_per_s2) <=
-              1e-13 * phase.peak_acceleration_per_s2());
-  }
 }
 
 TEST(SegmentPhase, SteepnessTimesDurationIsFourAcosh10) {
