@@ -1,6 +1,5 @@
 // Diagnostics about input files (scripts, patient profiles, model settings), and the Result that
-// carries them beside a value. Data only: dsl::render (dsl/dsl.hpp, dsl/diagnostics.cpp) prints
-// them with the source line.
+// carries them beside a value. Data only: dsl::render (dsl/dsl.hpp) shows them with the source.
 #pragma once
 
 #include <cstdint>

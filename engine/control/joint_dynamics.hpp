@@ -2,8 +2,7 @@
 // nominal model's terms (nominal_terms.hpp) and the joint's motor (dc_motor.hpp):
 //   M_ii q̈ = τ_motor − bias_i + τ_r,i,  τ_motor = torque_per_duty·duty − back_emf_damping·ω,
 // so q̈ = g_i·duty + f_i + p_i with (eq. 7, 11)
-//   g_i = torque_per_duty / M_ii,
-//   f_i = −(bias_i + back_emf_damping·ω) / M_ii,
+//   g_i = torque_per_duty / M_ii,  f_i = −(bias_i + back_emf_damping·ω) / M_ii,
 //   p_i = τ_r,i / M_ii.
 #pragma once
 
