@@ -108,10 +108,26 @@ TEST_F(RunCommand, ATherapyRunsToItsEndAndIsRecordedAsAPrivateSession) {
   }
   const nlohmann::json manifest = read_json(folder / "manifest.json");
   ASSERT_TRUE(manifest.is_object());
-  EXPECT_EQ(manifest.dump().find("\"completed\"") != std::string::npos, true) << manifest.dump(2);
-  EXPECT_NE(manifest.dump().find("flexion 10 deg in 4 s"), std::string::npos);  // script text
-  EXPECT_NE(manifest.dump().find("twisting"), std::string::npos);               // controller
-  EXPECT_NE(manifest.dump().find("medium"), std::string::npos);                 // body
+  // Each field where a reader looks for it, with what this run was.
+  std::ifstream script_file(path);
+  const std::string script_text{std::istreambuf_iterator<char>(script_file), {}};
+  EXPECT_EQ(manifest.value("outcome", ""), "completed") << manifest.dump(2);
+  EXPECT_EQ(manifest.value("therapy", ""), "test");
+  EXPECT_EQ(manifest["script"].value("path", ""), path);
+  EXPECT_EQ(manifest["script"].value("text", ""), script_text);
+  EXPECT_EQ(manifest["patient"].value("id", ""), "anonymous");
+  EXPECT_EQ(manifest["plant"].value("kind", ""), "sim");
+  EXPECT_EQ(manifest["plant"].value("model", ""), "medium");
+  EXPECT_EQ(manifest["controller"].value("name", ""), "twisting");
+  EXPECT_TRUE(manifest["controller"]["settings"].is_object());
+  EXPECT_FALSE(manifest["controller"]["settings"].empty());
+  EXPECT_EQ(manifest.value("seed", 0u), 7u);
+  EXPECT_EQ(manifest.value("control_period_s", 0.0), 0.01);
+  EXPECT_TRUE(manifest["end_utc"].is_string());
+  // 8 s of therapy and the 0.5 s tail at T = 10 ms, every record written.
+  EXPECT_NEAR(manifest["counts"].value("ticks", 0.0), 851.0, 3.0);
+  EXPECT_EQ(manifest["counts"].value("written_records", 0u), manifest["counts"].value("ticks", 1u));
+  EXPECT_EQ(manifest["counts"].value("dropped_records", 1u), 0u);
   EXPECT_TRUE(has_event(events(folder), "start"));
   EXPECT_TRUE(has_event(events(folder), "complete"));
 
@@ -135,8 +151,12 @@ TEST_F(RunCommand, APatientsSessionsAreFiledUnderTheirId) {
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path folder = last_line(r.out);
   EXPECT_EQ(folder.parent_path().filename(), "p0042");
-  EXPECT_EQ(read_json(folder / "manifest.json").dump().find("Test Patient"), std::string::npos)
+  const nlohmann::json manifest = read_json(folder / "manifest.json");
+  EXPECT_EQ(manifest["patient"], (nlohmann::json{{"id", "p0042"}}))
       << "the manifest names the patient by id only";
+  EXPECT_EQ(manifest["plant"].value("model", ""), "none");
+  // Nowhere else either: not in any field of any depth.
+  EXPECT_EQ(manifest.dump().find("Test Patient"), std::string::npos);
 }
 
 TEST_F(RunCommand, BadArgumentsGiveClearErrors) {

@@ -67,7 +67,9 @@ TEST(Robustness, HundredThousandNestedBlocks) {
   EXPECT_EQ(r.diagnostics[0].message,
             "blocks nested deeper than 32 levels; the script is not read further");
   // Braces alone, opened or closed.
-  check_and_render(std::string(100'000, '{'));
+  Result<Plan> opening;
+  check_and_render(std::string(100'000, '{'), &opening);
+  EXPECT_FALSE(opening.ok());
   Result<Plan> closing;
   check_and_render(std::string(100'000, '}'), &closing);
   EXPECT_FALSE(closing.ok());
@@ -210,6 +212,7 @@ TEST(Robustness, RandomMutationsOfARealScript) {
   const std::string original = buffer.str();
   const std::string alphabet = "{}#\"\n \t0123456789.-,;/°abcdefghijklmnopqrstuvwxyz\xff\xc2";
   std::mt19937 rng(20261212);
+  int rejected = 0, accepted = 0;
   for (int round = 0; round < 3000; ++round) {
     std::string text = original;
     const int edits = 1 + static_cast<int>(rng() % 8);
@@ -230,8 +233,34 @@ TEST(Robustness, RandomMutationsOfARealScript) {
           break;
       }
     }
-    check_and_render(text);
+    Result<Plan> r;
+    const std::string rendered = check_and_render(text, &r);
+    if (!r.ok()) {
+      // Rejected: with at least one error, shown as file:line:col: error: (or file: error: for
+      // the whole file).
+      ++rejected;
+      ASSERT_TRUE(has_errors(r.diagnostics)) << text;
+      EXPECT_NE(rendered.find("robust.dorsa:"), std::string::npos) << rendered;
+      EXPECT_NE(rendered.find("error: "), std::string::npos) << rendered;
+    } else {
+      // Accepted: a plan the engine can run, every segment within the language's limits.
+      ++accepted;
+      ASSERT_FALSE(has_errors(r.diagnostics));
+      double t_s = 0.0;
+      for (const Segment& s : r.value->segments) {
+        EXPECT_GE(s.duration_s, kControlTick_s) << text;
+        EXPECT_LE(s.duration_s, kMaxSegmentDuration_s) << text;
+        EXPECT_NEAR(s.start_s, t_s, 1e-6) << text;
+        t_s = s.end_s();
+      }
+      EXPECT_LE(r.value->duration_s(), kMaxTherapyDuration_s) << text;
+    }
+    // The same text gives the same answer.
+    EXPECT_EQ(check_and_render(text), rendered);
   }
+  // Both kinds occurred: the mutations neither all miss the grammar nor all break it.
+  EXPECT_GT(rejected, 300);
+  EXPECT_GT(accepted, 30);
 }
 
 }  // namespace

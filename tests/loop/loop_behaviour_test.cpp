@@ -464,7 +464,6 @@ TEST(LoopBehaviour, RealTimePaceTakesThePlansDurationAndKeepsItsBooks) {
   const PaceStatistics& pace = result.pace;
   EXPECT_EQ(pace.ticks, result.ticks);
   EXPECT_TRUE(std::isfinite(pace.max_jitter_s) && std::isfinite(pace.mean_jitter_s));
-  EXPECT_GE(pace.mean_jitter_s, 0.0);
   EXPECT_LE(pace.mean_jitter_s, pace.max_jitter_s);
   EXPECT_TRUE(std::isfinite(pace.max_work_s));
   EXPECT_GT(pace.max_work_s, 0.0);
@@ -490,6 +489,44 @@ TEST(LoopBehaviour, AnOperatorOnAnotherThreadStopsARealTimeTherapy) {
   const auto stops = rig.sink.events(LoopEventKind::stop);
   ASSERT_EQ(stops.size(), 2u);
   expect_drive_cut_from(rig.plant, stops[1].t_s);
+}
+
+TEST(Pacer, ATickThatOverrunsIsCountedAndTheNextOnesWakeLate) {
+  // T = 20 ms; tick 0's work takes at least 50 ms (a sleep lasts at least what it is asked), so
+  // tick 0 ends past tick 1's deadline (20 ms) and tick 1, woken at ≥ 50 ms, ends past tick 2's
+  // (40 ms): two overruns at least, and tick 1 woke ≥ 30 ms late, tick 2 ≥ 10 ms. Lower bounds
+  // only, so a loaded machine cannot fail it; a pacer that mismeasures lateness or overruns does.
+  Pacer pacer(0.02, true);
+  pacer.start();
+  pacer.wait_for_next_tick();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  pacer.end_of_work();
+  EXPECT_EQ(pacer.statistics().overruns, 1u);
+  EXPECT_GE(pacer.statistics().last_work_s, 0.05);
+  for (int k = 1; k <= 3; ++k) {
+    pacer.wait_for_next_tick();
+    pacer.end_of_work();
+  }
+  const PaceStatistics& s = pacer.statistics();
+  EXPECT_EQ(s.ticks, 4u);
+  EXPECT_GE(s.overruns, 2u);
+  EXPECT_GE(s.max_jitter_s, 0.03);
+  EXPECT_GE(s.mean_jitter_s, (0.03 + 0.01) / 4.0);
+  EXPECT_GE(s.max_work_s, 0.05);
+}
+
+TEST(Pacer, NotRealTimeItNeverSleepsNorCountsLateness) {
+  Pacer pacer(10.0, false);  // a 10 s period: sleeping even once would take 10 s
+  pacer.start();
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < 5; ++k) {
+    pacer.wait_for_next_tick();
+    pacer.end_of_work();
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_EQ(pacer.statistics().ticks, 5u);
+  EXPECT_EQ(pacer.statistics().max_jitter_s, 0.0);
+  EXPECT_EQ(pacer.statistics().overruns, 0u);
 }
 
 }  // namespace

@@ -60,12 +60,10 @@ TEST(Metrics, ConstantErrorsGiveExactRmsMaxAndEq31) {
       set_tracking(r, ids, t, j, 0.01 * static_cast<double>(j + 1),
                    0.1 * static_cast<double>(j + 1));
   });
-  double sum_sq_a = 0.0, eq31 = 0.0, sum_sq_b = 0.0;
+  // The figures in closed form, not summed again here: Σ_{j=1..23} j² = 23·24·47/6 = 4324, so
+  // Σ δ_a² = 0.4324 deg², Σ δ_b² = 43.24 (deg/s)², eq. 31 = 43.6724 on every settled record.
   for (std::size_t j = 0; j < kJointCount; ++j) {
     const double a = 0.01 * static_cast<double>(j + 1), b = 0.1 * static_cast<double>(j + 1);
-    sum_sq_a += a * a;
-    sum_sq_b += b * b;
-    eq31 += a * a + b * b;
     ASSERT_EQ(m.joints[j].name, kJointNames[j]);
     EXPECT_NEAR(*m.joints[j].rms_error_deg, a, kTol);
     EXPECT_NEAR(*m.joints[j].max_abs_error_deg, a, kTol);
@@ -74,13 +72,13 @@ TEST(Metrics, ConstantErrorsGiveExactRmsMaxAndEq31) {
   EXPECT_EQ(m.samples, 1200u);
   EXPECT_EQ(m.settled_samples, 700u);
   EXPECT_NEAR(m.duration_s, 12.0, 1e-9);
-  EXPECT_NEAR(*m.rms_error_deg, std::sqrt(sum_sq_a / kJointCount), kTol);
+  EXPECT_NEAR(*m.rms_error_deg, 0.137113092008021, kTol);  // √(0.4324/23)
   EXPECT_NEAR(*m.max_abs_error_deg, 0.23, kTol);
   EXPECT_EQ(*m.max_abs_error_joint, "alpha5");
-  EXPECT_NEAR(*m.rms_velocity_error_deg_s, std::sqrt(sum_sq_b / kJointCount), kTol);
-  EXPECT_NEAR(*m.mse_eq31_max_settled, eq31, 1e-3);
-  EXPECT_NEAR(*m.mse_eq31_final, eq31, 1e-3);
-  EXPECT_NEAR(*m.error_norm_max_settled_deg, std::sqrt(sum_sq_a), kTol);
+  EXPECT_NEAR(*m.rms_velocity_error_deg_s, 1.371130920080209, kTol);  // √(43.24/23)
+  EXPECT_NEAR(*m.mse_eq31_max_settled, 43.6724, 1e-3);
+  EXPECT_NEAR(*m.mse_eq31_final, 43.6724, 1e-3);
+  EXPECT_NEAR(*m.error_norm_max_settled_deg, 0.657571288910944, kTol);  // √0.4324
   EXPECT_NEAR(*m.band_share_settled, 1.0, 1e-12);
   // Always inside 0.25°: the band is reached at the first record.
   ASSERT_TRUE(m.convergence_time_s);
