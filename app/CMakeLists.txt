@@ -33,7 +33,7 @@ add_executable(dorsa
   console/console_app.cpp
 )
 target_include_directories(dorsa PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(dorsa PRIVATE dorsa_console_model PkgConfig::NCURSESW dorsa_sessions dorsa_plan dorsa_dsl dorsa_engine CLI11::CLI11 fmt::fmt dorsa_warnings)
+target_link_libraries(dorsa PRIVATE dorsa_console_model PkgConfig::NCURSESW dorsa_sessions dorsa_plan dorsa_dsl dorsa_engine dorsa_engine_tools CLI11::CLI11 fmt::fmt dorsa_warnings)
 target_compile_definitions(dorsa PRIVATE
   DORSA_VERSION="${PROJECT_VERSION}"
   DORSA_BUILTIN_MODELS_DIR="${DORSA_SOURCE_MODELS_DIR}"

@@ -15,8 +15,8 @@
 #include "app/command.hpp"
 #include "app/exit_codes.hpp"
 #include "dsl/dsl.hpp"
-#include "engine/control/offline_differentiation.hpp"
-#include "engine/control/signal_csv.hpp"
+#include "engine/tools/offline_differentiation.hpp"
+#include "engine/tools/signal_csv.hpp"
 
 namespace dorsa::app {
 namespace {

@@ -8,3 +8,5 @@ foreach(part model trajectory control plant safety loop)
     target_link_libraries(dorsa_engine INTERFACE dorsa_engine_${part})
   endif()
 endforeach()
+# Offline tools, not part of the loop: what `dorsa differentiate` and dorsa_fit_arm_rows use.
+add_subdirectory(tools)

@@ -7,8 +7,6 @@ add_library(dorsa_engine_control STATIC
   joint_controller.cpp
   controller_settings.cpp
   controller_set.cpp
-  signal_csv.cpp
-  offline_differentiation.cpp
 )
 target_include_directories(dorsa_engine_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_control

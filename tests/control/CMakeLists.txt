@@ -1,5 +1,5 @@
 # The control library's tests: the ERRATA reference values and runs, the implicit twisting's
-# inclusion (rapidcheck), the joint controller on a DC-motor plant, the settings files, and
+# inclusion (rapidcheck), the joint controller on a DC-motor plant and the settings files;
 # `dorsa differentiate` end to end.
 dorsa_add_test(dorsa_control_test
   SOURCES
@@ -9,7 +9,6 @@ dorsa_add_test(dorsa_control_test
     joint_controller_test.cpp
     controller_settings_test.cpp
     controller_set_test.cpp
-    signal_csv_test.cpp
   LIBS dorsa_engine_control dorsa_engine_trajectory rapidcheck rapidcheck_gtest)
 
 dorsa_add_test(dorsa_differentiate_command_test

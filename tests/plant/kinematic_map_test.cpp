@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/plant/arm_row_fit.hpp"
 #include "engine/plant/pad_consistent_kinematic_map.hpp"
+#include "engine/tools/arm_row_fit.hpp"
 #include "tests/plant/plant_test_support.hpp"
 
 namespace dorsa::engine {

@@ -1,13 +1,13 @@
 // Reading a recorded signal from CSV and differentiating it offline (`dorsa differentiate`'s
 // library half).
-#include "engine/control/signal_csv.hpp"
+#include "engine/tools/signal_csv.hpp"
 
 #include <cmath>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
-#include "engine/control/offline_differentiation.hpp"
+#include "engine/tools/offline_differentiation.hpp"
 
 namespace dorsa::engine {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/control/offline_differentiation.hpp"
+#include "engine/tools/offline_differentiation.hpp"
 
 #include <cmath>
 #include <utility>

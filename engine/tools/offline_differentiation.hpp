@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "dsl/plan/diagnostic.hpp"
-#include "engine/control/signal_csv.hpp"
 #include "engine/control/super_twisting_differentiator.hpp"
+#include "engine/tools/signal_csv.hpp"
 
 namespace dorsa::engine {
 

@@ -1,4 +1,4 @@
-#include "engine/control/signal_csv.hpp"
+#include "engine/tools/signal_csv.hpp"
 
 #include <algorithm>
 #include <charconv>

@@ -1,4 +1,4 @@
-#include "engine/plant/arm_row_fit.hpp"
+#include "engine/tools/arm_row_fit.hpp"
 
 #include <algorithm>
 #include <cmath>

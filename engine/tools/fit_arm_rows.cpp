@@ -9,8 +9,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "engine/plant/arm_row_fit.hpp"
 #include "engine/plant/pad_consistent_kinematic_map.hpp"
+#include "engine/tools/arm_row_fit.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Fit the kinematic map's first-order arm rows to the orthosis's inverse kinematics"};

@@ -1,6 +1,6 @@
 // The first-order arm rows of models/kinematic-map.toml, fitted to the pad-keeping inverse
 // kinematics: the linearization of Q at neutral, and the mechanical range every arm joint needs
-// over the clinical posture box. engine/plant/tools/fit_arm_rows prints them in the file's format.
+// over the clinical posture box. engine/tools/fit_arm_rows prints them in the file's format.
 #pragma once
 
 #include <string>
