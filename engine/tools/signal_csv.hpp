@@ -22,10 +22,13 @@ struct RecordedSignal {
   std::vector<double> value;
 };
 
-/// Reads a CSV file: a header line of names, then one line per sample, fields separated by
-/// commas (RFC 4180 quotes allowed, spaces around fields ignored, blank lines skipped). Errors
-/// name the line, the column and why: an unknown column (with a suggestion), a cell that is not
-/// a finite number, a line with the wrong number of fields, a file without samples.
+/// Reads a CSV file as RFC 4180 §2 defines it: a header record of names, then one record per
+/// sample; fields separated by commas, records by CRLF (LF or CR alone are taken too); a field
+/// in double quotes may hold commas, line breaks and doubled quotes (""). Two liberties beyond
+/// the RFC: spaces and tabs around a field are ignored, and blank lines are skipped. Everything
+/// else is an error at its line and column (1-based, bytes): a quote inside an unquoted field,
+/// text after a closing quote, a quote never closed, an unknown column (with a suggestion), a
+/// cell that is not a finite number, a record with the wrong number of fields, no samples.
 [[nodiscard]] Result<RecordedSignal> read_signal_csv(std::istream& in, std::string_view path,
                                                      std::string_view column);
 

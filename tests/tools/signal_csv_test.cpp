@@ -73,6 +73,79 @@ TEST(SignalCsv, MalformedFiles) {
   EXPECT_FALSE(read("t,\"y\n0,1\n", "y").ok());
 }
 
+// --- RFC 4180 ---------------------------------------------------------------------------------
+
+/// The diagnostic of a file that must be rejected.
+Diagnostic rejected(const std::string& text, const std::string& column = "y") {
+  const Result<RecordedSignal> r = read(text, column);
+  EXPECT_FALSE(r.ok()) << text;
+  return r.ok() ? Diagnostic{} : r.diagnostics.at(0);
+}
+
+TEST(SignalCsvRfc4180, AQuotedFieldHoldsLineBreaksAndLinesAreCountedAcrossThem) {
+  const Result<RecordedSignal> r =
+      read("t,y,note\r\n0,1,\"two\r\nlines\"\r\n0.01,2,\"a, \"\"quoted\"\" word\"\r\n", "y");
+  ASSERT_TRUE(r.ok()) << r.diagnostics[0].message;
+  EXPECT_EQ(r.value->value, (std::vector<double>{1.0, 2.0}));
+  // After a field of two lines, an error is on its physical line: line 4, not record 3.
+  const Diagnostic d = rejected("t,y,note\n0,1,\"a\nb\"\n0.01,abc,x\n");
+  EXPECT_EQ(d.line, 4u);
+  EXPECT_EQ(d.column, 6u);
+  EXPECT_EQ(d.message, "row 2, column `y`: `abc` is not a finite number");
+}
+
+TEST(SignalCsvRfc4180, HeaderNamesMayHoldQuotesCommasAndLineBreaks) {
+  const Result<RecordedSignal> r =
+      read("t,\"say \"\"hi\"\", then\nbye\"\n0,1\n", "say \"hi\", then\nbye");
+  ASSERT_TRUE(r.ok()) << r.diagnostics[0].message;
+  EXPECT_EQ(r.value->value, (std::vector<double>{1.0}));
+}
+
+TEST(SignalCsvRfc4180, EveryLineEndingEndsARecord) {
+  for (const char* text : {"t,y\r\n0,1\r\n0.01,2\r\n", "t,y\n0,1\n0.01,2", "t,y\r0,1\r0.01,2\r"}) {
+    const Result<RecordedSignal> r = read(text, "y");
+    ASSERT_TRUE(r.ok()) << text;
+    EXPECT_EQ(r.value->value, (std::vector<double>{1.0, 2.0})) << text;
+  }
+  // A lone CR counts as a line in the positions too.
+  EXPECT_EQ(rejected("t,y\r0,1\r0.01,x\r").line, 3u);
+}
+
+TEST(SignalCsvRfc4180, TextAfterAClosingQuoteIsAnErrorThere) {
+  // It used to be dropped: "1"x read as 1.
+  const Diagnostic d = rejected("t,y\n0,\"1\"x\n");
+  EXPECT_EQ(d.line, 2u);
+  EXPECT_EQ(d.column, 6u);
+  EXPECT_NE(d.message.find("`x` after the closing quote of a field"), std::string::npos)
+      << d.message;
+  // Spaces after it are fine.
+  EXPECT_TRUE(read("t,y\n0,\"1\"  \n", "y").ok());
+}
+
+TEST(SignalCsvRfc4180, AQuoteInsideAnUnquotedFieldIsAnError) {
+  const Diagnostic d = rejected("t,y\n0,1\"2\n");
+  EXPECT_EQ(d.line, 2u);
+  EXPECT_EQ(d.column, 4u);
+  EXPECT_NE(d.message.find("a quote inside an unquoted field"), std::string::npos) << d.message;
+}
+
+TEST(SignalCsvRfc4180, AQuoteNeverClosedIsReportedWhereItOpens) {
+  const Diagnostic d = rejected("t,y\n0,1\n0.01,\"2\n0.02,3\n");
+  EXPECT_EQ(d.line, 3u);
+  EXPECT_EQ(d.column, 6u);
+  EXPECT_EQ(d.message, "this quote is never closed: the field runs to the end of the file");
+  const Diagnostic in_header = rejected("t,\"y\n0,1\n");
+  EXPECT_EQ(in_header.line, 1u);
+  EXPECT_EQ(in_header.column, 3u);
+}
+
+TEST(SignalCsvRfc4180, ARecordWithTooManyFieldsPointsAtTheFirstExtraOne) {
+  const Diagnostic d = rejected("t,y\n0,1,2\n");
+  EXPECT_EQ(d.line, 2u);
+  EXPECT_EQ(d.column, 5u);
+  EXPECT_EQ(d.message, "row 1 has 3 fields, the header 2");
+}
+
 TEST(OfflineDifferentiation, DifferentiatesASine) {
   RecordedSignal s;
   s.column = "y";
