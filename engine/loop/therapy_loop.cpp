@@ -157,7 +157,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
           const std::string_view why = describe(judged, reason);
           cut_drive(LoopOutcome::fault, t_s, LoopEventKind::fault,
                     judged.reason == SafetyReason::plant_fault && !health.detail.empty()
-                        ? message("{}: {}", why, health.detail)
+                        ? message("{}: {}", why, health.detail.view())
                         : message("{}", why));
           break;
         }

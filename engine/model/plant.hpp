@@ -2,9 +2,13 @@
 // orthosis share every line above it. The controller never reads a plant's truth.
 #pragma once
 
+#include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
-#include <string>
+#include <ostream>
+#include <string_view>
 
 #include "dsl/plan/joints.hpp"
 #include "dsl/plan/pads.hpp"
@@ -28,9 +32,48 @@ enum class PlantFault : std::uint8_t {
   motor,   ///< a motor driver reports a fault
 };
 
+/// A plant's account of its fault, for the event log, in fixed storage: the loop copies the
+/// plant's health every tick and must not allocate to do so (therapy_loop.hpp). Longer text is
+/// cut at a character boundary.
+class FaultDetail {
+ public:
+  static constexpr std::size_t kCapacity = 160;
+
+  FaultDetail() = default;
+  /// Implicit, as from a string: `health.detail = fmt::format(...)` keeps working.
+  FaultDetail(std::string_view text) { assign(text); }  // NOLINT(google-explicit-constructor)
+  FaultDetail& operator=(std::string_view text) {
+    assign(text);
+    return *this;
+  }
+
+  [[nodiscard]] std::string_view view() const { return {chars_.data(), size_}; }
+  [[nodiscard]] bool empty() const { return size_ == 0; }
+  friend bool operator==(const FaultDetail& a, const FaultDetail& b) {
+    return a.view() == b.view();
+  }
+  friend std::ostream& operator<<(std::ostream& out, const FaultDetail& d) {
+    return out << d.view();
+  }
+
+ private:
+  void assign(std::string_view text) {
+    std::size_t n = std::min(text.size(), kCapacity);
+    // Never half a UTF-8 character: back off continuation bytes (10xxxxxx) at the cut.
+    if (n < text.size())
+      while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80)
+        --n;
+    std::copy_n(text.data(), n, chars_.data());
+    size_ = n;
+  }
+
+  std::array<char, kCapacity> chars_{};
+  std::size_t size_ = 0;
+};
+
 struct PlantHealth {
   PlantFault fault = PlantFault::none;
-  std::string detail;  ///< for the event log
+  FaultDetail detail;  ///< for the event log
 };
 
 class Plant {

@@ -6,3 +6,10 @@ dorsa_add_test(app_run_test
   PROPERTIES LABELS "app;end-to-end" TIMEOUT 300)
 target_compile_definitions(app_run_test PRIVATE DORSA_EXECUTABLE="$<TARGET_FILE:dorsa>")
 add_dependencies(app_run_test dorsa)
+
+# The control thread allocates nothing once started, on `dorsa run --sim`'s real path (the
+# session sink is the app's, compiled in): this binary replaces the global operator new.
+dorsa_add_test(app_control_thread_allocation_test
+  SOURCES control_thread_allocation_test.cpp ${PROJECT_SOURCE_DIR}/app/session_sink.cpp
+  LIBS dorsa_sessions dorsa_engine dorsa_dsl fmt::fmt
+  PROPERTIES LABELS "app;loop" TIMEOUT 300)
