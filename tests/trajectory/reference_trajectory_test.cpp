@@ -37,7 +37,9 @@ ReferenceTrajectory build(const Plan& plan, const KinematicMap& map = shipped_ma
 }
 
 /// Random plans as the language makes them: movements to postures within the clinical maxima
-/// (0.5 deg steps, 1…30 s) and holds (0.5…20 s), starting at neutral.
+/// (0.5 deg steps, 1.5…30.5 s) and holds (the language's shortest, one tick of 0.01 s, and 0.02 s,
+/// then 2…30.5 s), starting at neutral. (Movements that short need tiny amplitudes under the
+/// speed limits; the derivatives' finite differences below are sized for seconds-long ones.)
 rc::Gen<Plan> plans() {
   const auto step =
       rc::gen::tuple(rc::gen::inRange(0, 4), rc::gen::inRange(-70, 121), rc::gen::inRange(-40, 41),
@@ -49,7 +51,9 @@ rc::Gen<Plan> plans() {
         PlanBuilder builder;
         for (const auto& [kind, f, s, r, half_seconds] : steps) {
           if (kind == 0)
-            builder.hold(half_seconds / 2.0 + 0.5);
+            builder.hold(half_seconds == 2   ? 0.01
+                         : half_seconds == 3 ? 0.02
+                                             : half_seconds / 2.0 + 0.5);
           else
             builder.move_to({f / 2.0, s / 2.0, r / 2.0}, half_seconds / 2.0 + 0.5);
         }
