@@ -5,11 +5,21 @@
 #include <numbers>
 
 namespace dorsa::engine {
+namespace {
+
+/// Episodes are kept for the record; room for this many is made up front, so that level(),
+/// called on the control thread every plant step, does not allocate: each episode lasts at
+/// least min_duration_s + 2·ramp_s plus a gap, so 1024 of them outlast any therapy the language
+/// allows (2 h) at the volunteers' settings (one a minute on average).
+constexpr std::size_t kReservedEpisodes = 1024;
+
+}  // namespace
 
 GuardingSchedule::GuardingSchedule(const std::optional<GuardingSettings>& settings, bool enabled,
                                    std::uint64_t seed)
     : rng_(seed) {
   if (settings && enabled) {
+    started_.reserve(kReservedEpisodes);
     settings_ = settings;
     next_.start_s = 0.0;
     next_.duration_s = 0.0;
