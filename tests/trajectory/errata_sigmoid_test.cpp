@@ -78,8 +78,10 @@ TEST_P(ErrataTable, ThePrintedParametersInEq24GiveTheEnginesCurve) {
   const ErrataRow& row = GetParam();
   const Move move{0.0, 45.0, 6.0, row.k};
   const PaperForm printed{row.a, row.b, row.c, row.k};
+  // To the table's precision: b's last printed digit (5e-13) moves s by up to
+  // |a|·e^(kτ)/(1 + b·e^(kτ))²·5e-13, about 2e-9 deg for k = 2.
   for (double tau = 0.0; tau <= 6.0; tau += 0.1)
-    EXPECT_NEAR(printed.position(tau), move.position(tau), 1e-9) << tau;
+    EXPECT_NEAR(printed.position(tau), move.position(tau), 5e-9) << tau;
   // And the literal corrected formulas give the printed values.
   const PaperForm literal = PaperForm::of(0.0, 45.0, 6.0, row.k);
   EXPECT_NEAR(literal.a, row.a, 5e-11);
