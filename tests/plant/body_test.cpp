@@ -18,7 +18,7 @@ namespace dorsa::engine {
 namespace {
 
 using plant_testing::exact_options;
-using plant_testing::load_profile;
+using plant_testing::named_body;
 using plant_testing::make_plant;
 using plant_testing::models_dir;
 using plant_testing::pad_map;
