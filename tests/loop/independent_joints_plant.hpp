@@ -93,7 +93,7 @@ class IndependentJointsPlant final : public SimulatedPlant {
   /// The sensor link stops: sense() repeats the last frame and its sequence number.
   void freeze_sensors() { frozen_ = true; }
   void corrupt_reading(std::size_t joint) { corrupt_joint_ = joint; }
-  void report_fault(PlantFault fault, std::string detail) { health_ = {fault, std::move(detail)}; }
+  void report_fault(PlantFault fault, std::string_view detail) { health_ = {fault, detail}; }
 
   [[nodiscard]] const std::vector<Actuation>& actuations() const { return actuations_; }
   [[nodiscard]] const JointVector& inertia_kg_m2() const { return inertia_kg_m2_; }
