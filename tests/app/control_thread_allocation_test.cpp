@@ -65,6 +65,12 @@ void* operator new[](std::size_t size, std::align_val_t a) {
   if (void* p = allocate(size, static_cast<std::size_t>(a))) return p;
   throw std::bad_alloc();
 }
+// These operator new allocate with malloc, so free is the matching release; GCC sees only
+// "operator new ... free" and warns.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void operator delete(void* p) noexcept {
   std::free(p);
 }
@@ -89,6 +95,9 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
   std::free(p);
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 namespace dorsa {
 namespace {
