@@ -165,17 +165,25 @@ class ControlThreadAllocations : public ::testing::Test {
                   engine::LoopOutcome expected) {
     const fs::path models = DORSA_SOURCE_DIR "/models";
     Result<engine::PadConsistentKinematicMap> map = engine::PadConsistentKinematicMap::load(models);
-    EXPECT_TRUE(map.ok());
+    if (!map.ok()) {
+      ADD_FAILURE() << "the kinematic map does not load";
+      return 1;
+    }
     const Result<Plan> plan =
         dsl::check_script(text, "alloc.dorsa", dsl::CheckOptions{nullptr, &*map.value});
-    EXPECT_TRUE(plan.ok()) << (plan.diagnostics.empty() ? "" : plan.diagnostics[0].message);
+    if (!plan.ok()) {
+      ADD_FAILURE() << plan.diagnostics.at(0).message;
+      return 1;
+    }
     engine::SimulationSpec spec;
     spec.models_dir = models;
     spec.body = body;
     Result<std::unique_ptr<engine::Simulation>> prepared =
         engine::Simulation::prepare(*plan.value, *map.value, spec);
-    EXPECT_TRUE(prepared.ok()) << (prepared.diagnostics.empty() ? ""
-                                                                : prepared.diagnostics[0].message);
+    if (!prepared.ok()) {
+      ADD_FAILURE() << prepared.diagnostics.at(0).message;
+      return 1;
+    }
     engine::Simulation& sim = **prepared.value;
 
     sessions::SessionInfo info;
@@ -236,9 +244,9 @@ TEST_F(ControlThreadAllocations, NoneDuringATherapyOnTheMujocoOrthosis) {
   const std::size_t counted =
       run("therapy \"alloc\"\n"
           "repeat 2 {\n"
-          "  combined in 3 s {\n    flexion 20 deg\n    rotation left 5 deg\n  }\n"
+          "  combined in 8 s {\n    flexion 20 deg\n    rotation left 5 deg\n  }\n"
           "  hold 1 s\n"
-          "  neutral in 3 s\n"
+          "  neutral in 8 s\n"
           "}\n",
           "medium", 0.0, engine::LoopOutcome::completed);
   EXPECT_EQ(counted, 0u);
@@ -246,7 +254,7 @@ TEST_F(ControlThreadAllocations, NoneDuringATherapyOnTheMujocoOrthosis) {
 
 TEST_F(ControlThreadAllocations, NoneWhenAPlantFaultCutsTheDriveAndItsAccountIsLogged) {
   // The fault's long account is copied with the plant's health on every tick of the tail.
-  const std::size_t counted = run("therapy \"fault\"\nflexion 20 deg in 4 s\nneutral in 4 s\n",
+  const std::size_t counted = run("therapy \"fault\"\nflexion 20 deg in 8 s\nneutral in 8 s\n",
                                   "volunteer1", 2.0, engine::LoopOutcome::fault);
   EXPECT_EQ(counted, 0u);
 }
