@@ -11,7 +11,7 @@
 #include "dsl/language_limits.hpp"
 #include "dsl/patient_profile.hpp"
 #include "dsl/text_file.hpp"
-#include "engine/trajectory/sigmoid_segment.hpp"
+#include "engine/trajectory/segment_phase.hpp"
 
 namespace dorsa::app::console {
 namespace {
@@ -85,12 +85,12 @@ TrunkPosture planned_posture(const Plan& plan, double t_s) {
   const Segment& s = *std::prev(after);
   if (t_s >= s.end_s()) return s.to;
   if (s.kind == SegmentKind::hold || s.duration_s <= 0.0) return s.from;
+  // The phase every axis of the segment follows, as the engine's references do (eq. 24–28).
+  const double phase = engine::SegmentPhase(s.duration_s).at(t_s - s.start_s).p;
   TrunkPosture p;
-  for (const TrunkAxis axis : kTrunkAxes) {
-    const engine::SigmoidSegment sigmoid(s.from[axis], s.to[axis], s.duration_s,
-                                         sigmoid_steepness_per_s(s.duration_s));
-    p[axis] = s.from[axis] == s.to[axis] ? s.from[axis] : sigmoid.position(t_s - s.start_s);
-  }
+  for (const TrunkAxis axis : kTrunkAxes)
+    p[axis] = s.from[axis] == s.to[axis] ? s.from[axis]
+                                         : s.from[axis] + (s.to[axis] - s.from[axis]) * phase;
   return p;
 }
 
