@@ -14,7 +14,7 @@
 #include "device/serial/pseudo_terminal.hpp"
 #include "dsl/dsl.hpp"
 #include "dsl/plan/closest_word.hpp"
-#include "engine/plant/trunk_profile.hpp"
+#include "engine/plant/body.hpp"
 
 namespace dorsa::app {
 namespace {
@@ -54,7 +54,7 @@ Command add_master_sim_command(CLI::App& parent, const Context& context) {
       ->required();
   cli->add_option(
       "--body", options->emulator.body,
-      "Body strapped to the simulated orthosis (as `dorsa run --dummy`; default medium)");
+      "Body strapped to the simulated orthosis (as `dorsa run --body`; default medium)");
   cli->add_option("--seed", options->emulator.seed,
                   "Seed of the simulation and the faults (default 1)");
   const auto share = CLI::Range(0.0, 1.0);
@@ -92,7 +92,7 @@ Command add_master_sim_command(CLI::App& parent, const Context& context) {
               << "': expected MS@SECONDS, e.g. 200@3 (a 200 ms silence 3 s after the start)\n";
           return static_cast<int>(kExitUsage);
         }
-        const std::vector<std::string> bodies = engine::trunk_profile_names(context.models_dir);
+        const std::vector<std::string> bodies = engine::body_names(context.models_dir);
         if (std::find(bodies.begin(), bodies.end(), emulator.body) == bodies.end()) {
           const std::vector<std::string_view> names(bodies.begin(), bodies.end());
           err << "dorsa: unknown body '" << emulator.body << "'"

@@ -1,4 +1,4 @@
-// dorsa run SCRIPT (--sim [--dummy NAME] [--seed N] [--realtime] | --device PATH [--baud B])
+// dorsa run SCRIPT (--sim [--body NAME] [--seed N] [--realtime] | --device PATH [--baud B])
 //                  [--controller NAME] [--patient P] [--sessions DIR]: one therapy, recorded.
 #include <memory>
 
@@ -11,6 +11,7 @@ namespace dorsa::app {
 Command add_run_command(CLI::App& parent, const Context& context) {
   auto options = std::make_shared<RunOptions>();
   auto simulated = std::make_shared<bool>(false);
+  auto old_dummy = std::make_shared<std::string>();
   CLI::App* cli =
       parent.add_subcommand("run", "Run a therapy on the orthosis and record it as a session");
   cli->add_option("script", options->script, "Therapy script (.dorsa)")->required();
@@ -22,9 +23,13 @@ Command add_run_command(CLI::App& parent, const Context& context) {
   sim->excludes(device);
   cli->add_option("--baud", options->baud, "Baud rate of --device (default 115200, 8N1)")
       ->needs(device);
-  cli->add_option("--dummy", options->body,
-                  "Body strapped to the simulated orthosis: none, soft, medium, firm (the "
-                  "polyurethane dummies of the paper), volunteer1, volunteer2 (default medium)");
+  cli->add_option("--body", options->body,
+                  "Body strapped to the simulated orthosis (models/bodies/): none, soft, medium, "
+                  "firm (the polyurethane dummies of the paper), volunteer1, volunteer2 (default "
+                  "medium). Not the patient: --patient is the clinical limits profile");
+  // The flag's name until 0.1.0, hidden: a script that still says --dummy is told the new name
+  // instead of running on another body than it asked for.
+  cli->add_option("--dummy", *old_dummy)->group("");
   cli->add_option("--controller", options->controller,
                   "Controller: twisting (default), twisting-implicit, twisting-paper, "
                   "twisting-paper-implicit, pd, linear (models/controllers/)");
@@ -49,7 +54,13 @@ Command add_run_command(CLI::App& parent, const Context& context) {
       "path; a second one is an emergency stop.\nExit status: 0 completed, 1 the script or "
       "profile has errors, 2 usage error or unreadable file, 3 stopped by the operator, 4 safety "
       "stop, 5 fault, 6 the link to the orthosis was lost (docs/cli.md).");
-  return Command{cli, [options, simulated, &context] {
+  return Command{cli, [options, simulated, old_dummy, &context] {
+                   if (!old_dummy->empty()) {
+                     *context.err << "dorsa: run: --dummy is now --body (the bodies are in "
+                                     "models/bodies/): --body "
+                                  << *old_dummy << "\n";
+                     return static_cast<int>(kExitUsage);
+                   }
                    if (!options->device.empty()) return run_device_session(*options, context);
                    if (!*simulated) {
                      *context.err << "dorsa: run: choose the orthosis to drive: --sim (the "

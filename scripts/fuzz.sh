@@ -22,7 +22,7 @@ frame_seconds=$(( seconds / 4 ))
 profile_seconds=$(( seconds - script_seconds - frame_seconds ))
 
 build=build-fuzz
-cmake -S . -B "$build" -G Ninja -DDORSA_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B "$build" -G Ninja -DDORSA_FUZZ=ON -DDORSA_WERROR=ON -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" --target script_fuzz profile_fuzz frame_fuzz frame_corpus --parallel 2
 

@@ -30,7 +30,7 @@ manifest() { echo "$(tail -n 1 "$1")/manifest.json"; }
 start_master
 "$dorsa" run "$script" --device "$work/tty" --sessions "$work/sessions" > "$work/device.out" || true
 stop_master
-"$dorsa" run "$script" --sim --dummy "$body" --seed "$seed" --sessions "$work/sessions" \
+"$dorsa" run "$script" --sim --body "$body" --seed "$seed" --sessions "$work/sessions" \
   > "$work/sim.out" || true
 
 start_master

@@ -169,7 +169,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
           cut_drive(link ? LoopOutcome::link_lost : LoopOutcome::fault, t_s,
                     link ? LoopEventKind::link_lost : LoopEventKind::fault,
                     judged.reason == SafetyReason::plant_fault && !health.detail.empty()
-                        ? message("{}: {}", why, health.detail)
+                        ? message("{}: {}", why, health.detail.view())
                         : message("{}", why));
           break;
         }

@@ -93,7 +93,7 @@ class RunCommand : public ::testing::Test {
 TEST_F(RunCommand, ATherapyRunsToItsEndAndIsRecordedAsAPrivateSession) {
   const std::string path = therapy(8.0);
   const ProcessResult r = run(
-      {"run", path, "--sim", "--dummy", "medium", "--sessions", sessions_.string(), "--seed", "7"});
+      {"run", path, "--sim", "--body", "medium", "--sessions", sessions_.string(), "--seed", "7"});
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path folder = last_line(r.out);
   ASSERT_TRUE(fs::is_directory(folder)) << r.out;
@@ -108,10 +108,26 @@ TEST_F(RunCommand, ATherapyRunsToItsEndAndIsRecordedAsAPrivateSession) {
   }
   const nlohmann::json manifest = read_json(folder / "manifest.json");
   ASSERT_TRUE(manifest.is_object());
-  EXPECT_EQ(manifest.dump().find("\"completed\"") != std::string::npos, true) << manifest.dump(2);
-  EXPECT_NE(manifest.dump().find("flexion 10 deg in 4 s"), std::string::npos);  // script text
-  EXPECT_NE(manifest.dump().find("twisting"), std::string::npos);               // controller
-  EXPECT_NE(manifest.dump().find("medium"), std::string::npos);                 // body
+  // Each field where a reader looks for it, with what this run was.
+  std::ifstream script_file(path);
+  const std::string script_text{std::istreambuf_iterator<char>(script_file), {}};
+  EXPECT_EQ(manifest.value("outcome", ""), "completed") << manifest.dump(2);
+  EXPECT_EQ(manifest.value("therapy", ""), "test");
+  EXPECT_EQ(manifest["script"].value("path", ""), path);
+  EXPECT_EQ(manifest["script"].value("text", ""), script_text);
+  EXPECT_EQ(manifest["patient"].value("id", ""), "anonymous");
+  EXPECT_EQ(manifest["plant"].value("kind", ""), "sim");
+  EXPECT_EQ(manifest["plant"].value("model", ""), "medium");
+  EXPECT_EQ(manifest["controller"].value("name", ""), "twisting");
+  EXPECT_TRUE(manifest["controller"]["settings"].is_object());
+  EXPECT_FALSE(manifest["controller"]["settings"].empty());
+  EXPECT_EQ(manifest.value("seed", 0u), 7u);
+  EXPECT_EQ(manifest.value("control_period_s", 0.0), 0.01);
+  EXPECT_TRUE(manifest["end_utc"].is_string());
+  // 8 s of therapy and the 0.5 s tail at T = 10 ms, every record written.
+  EXPECT_NEAR(manifest["counts"].value("ticks", 0.0), 851.0, 3.0);
+  EXPECT_EQ(manifest["counts"].value("written_records", 0u), manifest["counts"].value("ticks", 1u));
+  EXPECT_EQ(manifest["counts"].value("dropped_records", 1u), 0u);
   EXPECT_TRUE(has_event(events(folder), "start"));
   EXPECT_TRUE(has_event(events(folder), "complete"));
 
@@ -130,13 +146,17 @@ TEST_F(RunCommand, APatientsSessionsAreFiledUnderTheirId) {
   const std::string profile = script("p.toml",
                                      "id = \"p0042\"\nname = \"Test Patient\"\n\n[maxima]\n"
                                      "flexion_deg = 30\n");
-  const ProcessResult r = run({"run", therapy(8.0), "--sim", "--dummy", "none", "--patient",
-                               profile, "--sessions", sessions_.string()});
+  const ProcessResult r = run({"run", therapy(8.0), "--sim", "--body", "none", "--patient", profile,
+                               "--sessions", sessions_.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path folder = last_line(r.out);
   EXPECT_EQ(folder.parent_path().filename(), "p0042");
-  EXPECT_EQ(read_json(folder / "manifest.json").dump().find("Test Patient"), std::string::npos)
+  const nlohmann::json manifest = read_json(folder / "manifest.json");
+  EXPECT_EQ(manifest["patient"], (nlohmann::json{{"id", "p0042"}}))
       << "the manifest names the patient by id only";
+  EXPECT_EQ(manifest["plant"].value("model", ""), "none");
+  // Nowhere else either: not in any field of any depth.
+  EXPECT_EQ(manifest.dump().find("Test Patient"), std::string::npos);
 }
 
 TEST_F(RunCommand, BadArgumentsGiveClearErrors) {
@@ -148,9 +168,11 @@ TEST_F(RunCommand, BadArgumentsGiveClearErrors) {
   };
   const std::vector<Case> cases{
       {{"run", good}, 2, "--sim"},
-      {{"run", good, "--sim", "--dummy", "mediun"},
+      {{"run", good, "--sim", "--body", "mediun"},
        2,
-       "unknown dummy 'mediun'; did you mean 'medium'? (the bodies are: "},
+       "unknown body 'mediun'; did you mean 'medium'? (the bodies are: "},
+      // The option's old name names the new one rather than running anything.
+      {{"run", good, "--sim", "--dummy", "soft"}, 2, "--dummy is now --body"},
       {{"run", good, "--sim", "--controller", "twistng"},
        2,
        "unknown controller 'twistng'; did you mean 'twisting'?"},
@@ -175,7 +197,7 @@ TEST_F(RunCommand, BadArgumentsGiveClearErrors) {
 }
 
 TEST_F(RunCommand, SigintStopsTheTherapyAlongItsPath) {
-  Process p(dorsa({"run", therapy(24.0), "--sim", "--dummy", "soft", "--realtime", "--sessions",
+  Process p(dorsa({"run", therapy(24.0), "--sim", "--body", "soft", "--realtime", "--sessions",
                    sessions_.string()}),
             dir_);
   ASSERT_TRUE(p.wait_for_output("segments", std::chrono::seconds(20))) << p.err();
@@ -196,7 +218,7 @@ TEST_F(RunCommand, SigintStopsTheTherapyAlongItsPath) {
 }
 
 TEST_F(RunCommand, ASecondSignalIsAnEmergencyStop) {
-  Process p(dorsa({"run", therapy(24.0), "--sim", "--dummy", "soft", "--realtime", "--sessions",
+  Process p(dorsa({"run", therapy(24.0), "--sim", "--body", "soft", "--realtime", "--sessions",
                    sessions_.string()}),
             dir_);
   ASSERT_TRUE(p.wait_for_output("segments", std::chrono::seconds(20))) << p.err();
@@ -214,7 +236,7 @@ TEST_F(RunCommand, ASigkillLosesAtMostTheLastSecondAndTheSessionIsFoundInterrupt
   std::mt19937 random(20261212);
   for (int attempt = 0; attempt < 3; ++attempt) {
     const fs::path sessions = sessions_ / std::to_string(attempt);
-    Process p(dorsa({"run", therapy(40.0), "--sim", "--dummy", "medium", "--realtime", "--sessions",
+    Process p(dorsa({"run", therapy(40.0), "--sim", "--body", "medium", "--realtime", "--sessions",
                      sessions.string()}),
               dir_);
     ASSERT_TRUE(p.wait_for_output("segments", std::chrono::seconds(20))) << p.err();

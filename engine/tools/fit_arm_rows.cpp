@@ -1,7 +1,7 @@
 // dorsa-fit-arm-rows: fits the first-order arm rows of models/kinematic-map.toml to the
 // pad-keeping inverse kinematics of the orthosis model and checks the joints' mechanical ranges
 // over the clinical posture box. Prints the rows in the file's format for the plant engineer to
-// paste (the test tests/plant/arm_rows_test.cpp keeps the file within tolerance of them).
+// paste (tests/plant/kinematic_map_test.cpp keeps the file within tolerance of them).
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -9,8 +9,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "engine/plant/arm_row_fit.hpp"
 #include "engine/plant/pad_consistent_kinematic_map.hpp"
+#include "engine/tools/arm_row_fit.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Fit the kinematic map's first-order arm rows to the orthosis's inverse kinematics"};
