@@ -1,16 +1,20 @@
-// Exit status of every dorsa command (documented in docs/cli.md).
+// Exit status of every dorsa command (documented in docs/cli.md). The statuses of a therapy's end
+// come from its outcome (dsl/plan/outcome.hpp): a new outcome brings its own status there.
 #pragma once
+
+#include "dsl/plan/outcome.hpp"
 
 namespace dorsa::app {
 
 enum ExitCode : int {
-  kExitOk = 0,            ///< success; a therapy ran to its end
-  kExitInvalidInput = 1,  ///< a script or profile with errors
-  kExitUsage = 2,         ///< bad arguments, or a file that cannot be read or written
-  kExitStopped = 3,       ///< the therapy was stopped by the operator (stop or emergency stop)
-  kExitSafetyStop = 4,    ///< the safety supervisor stopped the therapy (force, range, tracking)
-  kExitFault = 5,         ///< a fault of the plant or device (sensor, link, motor) stopped it
-  kExitInternal = 70,     ///< a bug in dorsa: reported in one line, never as a trace
+  kExitOk = exit_status(Outcome::completed),  ///< success; a therapy ran to its end
+  kExitInvalidInput = 1,                      ///< a script or profile with errors
+  kExitUsage = 2,  ///< bad arguments, or a file that cannot be read or written
+  kExitStopped = exit_status(Outcome::stopped),         ///< stopped by the operator
+  kExitSafetyStop = exit_status(Outcome::safety_stop),  ///< the safety supervisor stopped it
+  kExitFault = exit_status(Outcome::fault),             ///< a plant or device fault stopped it
+  kExitInternal = exit_status(Outcome::failed),         ///< a bug in dorsa: one line, never a trace
 };
+static_assert(kExitOk == 0, "success is 0 for every shell");
 
 }  // namespace dorsa::app

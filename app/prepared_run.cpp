@@ -53,36 +53,12 @@ class TeeSink final : public engine::TelemetrySink {
 
 }  // namespace
 
-sessions::Outcome session_outcome(engine::LoopOutcome outcome) {
-  switch (outcome) {
-    case engine::LoopOutcome::completed:
-      return sessions::Outcome::completed;
-    case engine::LoopOutcome::stopped:
-      return sessions::Outcome::stopped;
-    case engine::LoopOutcome::safety_stop:
-      return sessions::Outcome::safety_stop;
-    case engine::LoopOutcome::fault:
-      return sessions::Outcome::fault;
-  }
-  return sessions::Outcome::failed;
-}
-
 int exit_code(engine::LoopOutcome outcome) {
-  switch (outcome) {
-    case engine::LoopOutcome::completed:
-      return kExitOk;
-    case engine::LoopOutcome::stopped:
-      return kExitStopped;
-    case engine::LoopOutcome::safety_stop:
-      return kExitSafetyStop;
-    case engine::LoopOutcome::fault:
-      return kExitFault;
-  }
-  return kExitInternal;
+  return exit_status(outcome);  // the outcome's own status (dsl/plan/outcome.hpp)
 }
 
 nlohmann::json loop_summary(const engine::LoopResult& r) {
-  nlohmann::json summary{{"loop_outcome", std::string(engine::outcome_name(r.outcome))},
+  nlohmann::json summary{{"loop_outcome", std::string(outcome_name(r.outcome))},
                          {"emergency_stop", r.emergency},
                          {"plan_time_s", r.plan_time_s},
                          {"ticks", r.ticks},
@@ -201,8 +177,8 @@ engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
 bool PreparedRun::finish(const engine::LoopResult& result, std::ostream& err) {
   nlohmann::json summary = loop_summary(result);
   if (options_.realtime) summary["pace"]["realtime_priority"] = realtime_priority_;
-  const sessions::Status finished = recorder_->finish(
-      {session_outcome(result.outcome), result.pace.overruns, std::move(summary)});
+  const sessions::Status finished =
+      recorder_->finish({result.outcome, result.pace.overruns, std::move(summary)});
   if (!finished.ok())
     err << "dorsa: the session could not be closed properly: " << finished.error << '\n';
   return finished.ok();

@@ -81,8 +81,8 @@ class PreparedRun {
   bool realtime_priority_ = false;
 };
 
-/// The session's outcome and the exit status (docs/cli.md) of a loop's outcome.
-sessions::Outcome session_outcome(engine::LoopOutcome outcome);
+/// The exit status (docs/cli.md) of a loop's outcome, which is also the session's
+/// (dsl/plan/outcome.hpp: one enum, one table).
 int exit_code(engine::LoopOutcome outcome);
 
 /// What the manifest's `summary` holds about the loop: outcome, pace, why it stopped.

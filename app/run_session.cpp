@@ -90,8 +90,7 @@ int run_simulated_session(const RunOptions& options, const Context& context) {
     if (options.full_report) {
       out << sessions::report_text(session, metrics);
     } else {
-      out << fmt::format("{} after {:.2f} s", engine::outcome_name(result.outcome),
-                         result.duration_s);
+      out << fmt::format("{} after {:.2f} s", outcome_name(result.outcome), result.duration_s);
       if (result.outcome == engine::LoopOutcome::safety_stop ||
           result.outcome == engine::LoopOutcome::fault)
         out << ": " << engine::describe(result.safety);

@@ -3,47 +3,67 @@
 namespace dorsa::app {
 namespace {
 
-void set(sessions::Record& record, const sessions::StandardColumnIds::Id& id, double value) {
-  if (id) record.set(*id, value);
+/// The value of element `e` of a standard column group in a tick. The switch has no default: a
+/// group added to sessions::kStandardColumns without its value here is a compiler warning
+/// (-Wswitch), an error in CI.
+double tick_value(const engine::TickTelemetry& tick, sessions::StandardColumn group,
+                  std::size_t e) {
+  using C = sessions::StandardColumn;
+  switch (group) {
+    case C::t_s:
+      return tick.t_s;
+    case C::segment:
+      return tick.segment;
+    case C::mode:
+      return static_cast<double>(tick.mode);
+    case C::hold:
+      return tick.hold ? 1.0 : 0.0;
+    case C::ref_deg:
+      return tick.reference_deg[e];
+    case C::ref_vel_deg_s:
+      return tick.reference_velocity_deg_s[e];
+    case C::meas_deg:
+      return tick.measured_deg[e];
+    case C::vel_est_deg_s:
+      return tick.velocity_estimate_deg_s[e];
+    case C::duty:
+      return tick.duty[e];
+    case C::pad_N:
+      return tick.pad_force_N[e];
+    case C::plan_deg:
+      return tick.planned[kTrunkAxes[e]];
+    case C::true_deg:
+      return tick.truth.angle_deg[e];
+    case C::true_vel_deg_s:
+      return tick.truth.velocity_deg_s[e];
+    case C::true_pad_N:
+      return tick.truth.pad_force_N[e];
+    case C::trunk_deg:
+      return tick.truth.trunk[kTrunkAxes[e]];
+  }
+  return 0.0;
 }
 
 }  // namespace
 
 SessionSink::SessionSink(sessions::SessionRecorder& recorder)
-    : recorder_(recorder),
-      ids_(sessions::StandardColumnIds::resolve(recorder.schema())),
-      record_(recorder.make_record()) {}
+    : recorder_(recorder), record_(recorder.make_record()) {
+  const sessions::StandardColumnIds ids = sessions::StandardColumnIds::resolve(recorder.schema());
+  for (const sessions::StandardColumnInfo& group : sessions::kStandardColumns) {
+    const auto slots = ids.of(group.value);
+    for (std::size_t e = 0; e < slots.size(); ++e)
+      if (slots[e]) columns_.push_back({*slots[e], group.value, e, group.simulation_truth});
+  }
+}
 
 void SessionSink::record(const engine::TickTelemetry& tick) noexcept {
-  set(record_, ids_.t_s, tick.t_s);
-  set(record_, ids_.segment, tick.segment);
-  set(record_, ids_.mode, static_cast<double>(tick.mode));
-  set(record_, ids_.hold, tick.hold ? 1.0 : 0.0);
-  for (std::size_t j = 0; j < kJointCount; ++j) {
-    set(record_, ids_.ref_deg[j], tick.reference_deg[j]);
-    set(record_, ids_.ref_vel_deg_s[j], tick.reference_velocity_deg_s[j]);
-    set(record_, ids_.meas_deg[j], tick.measured_deg[j]);
-    set(record_, ids_.vel_est_deg_s[j], tick.velocity_estimate_deg_s[j]);
-    set(record_, ids_.duty[j], tick.duty[j]);
-    if (tick.has_truth) {
-      set(record_, ids_.true_deg[j], tick.truth.angle_deg[j]);
-      set(record_, ids_.true_vel_deg_s[j], tick.truth.velocity_deg_s[j]);
-    }
-  }
-  for (std::size_t p = 0; p < kPadCount; ++p) {
-    set(record_, ids_.pad_N[p], tick.pad_force_N[p]);
-    if (tick.has_truth) set(record_, ids_.true_pad_N[p], tick.truth.pad_force_N[p]);
-  }
-  for (const TrunkAxis axis : kTrunkAxes) {
-    const auto a = static_cast<std::size_t>(axis);
-    set(record_, ids_.plan_deg[a], tick.planned[axis]);
-    if (tick.has_truth) set(record_, ids_.trunk_deg[a], tick.truth.trunk[axis]);
-  }
+  for (const Filled& c : columns_)
+    if (tick.has_truth || !c.truth) record_.set(c.column, tick_value(tick, c.group, c.element));
   recorder_.push(record_);  // a full ring drops the record; the recorder counts and logs it
 }
 
 void SessionSink::event(double t_s, engine::LoopEventKind kind, std::string_view message) noexcept {
-  recorder_.event(t_s, engine::event_kind_name(kind), message);
+  recorder_.event(t_s, event_name(kind), message);
 }
 
 }  // namespace dorsa::app

@@ -2,6 +2,9 @@
 // standard columns (docs/sessions.md), each loop event a line of the event log.
 #pragma once
 
+#include <cstddef>
+#include <vector>
+
 #include "engine/loop/telemetry_sink.hpp"
 #include "sessions/recorder.hpp"
 
@@ -16,9 +19,16 @@ class SessionSink final : public engine::TelemetrySink {
   void event(double t_s, engine::LoopEventKind kind, std::string_view message) noexcept override;
 
  private:
+  /// One standard column of the schema and what fills it.
+  struct Filled {
+    std::size_t column;
+    sessions::StandardColumn group;
+    std::size_t element;
+    bool truth;  ///< left as it was (NaN) on a tick without the plant's truth
+  };
   sessions::SessionRecorder& recorder_;
-  sessions::StandardColumnIds ids_;
   sessions::Record record_;
+  std::vector<Filled> columns_;  ///< made once: record() allocates nothing
 };
 
 }  // namespace dorsa::app

@@ -7,6 +7,7 @@ hand but the header's explanations and the paper's own figures.
 """
 
 import argparse
+import ast
 import concurrent.futures
 import datetime
 import json
@@ -45,6 +46,15 @@ PAPER_MSE_DEG = 0.4  # Fig. 20
 OUTCOME_RANK = {"completed": 0, "stopped": 1, "interrupted": 2, "safety_stop": 3, "fault": 4,
                 "failed": 5, "error": 6}
 RESULT_EXITS = {0, 3, 4, 5}  # dorsa run: completed, stopped, safety stop, fault — all results
+
+# The `dorsa report --json` this script reads (sessions/report_keys.hpp, kReportSchemaVersion).
+# Its keys are found in this file's own code (report_reads below); tests/sessions/
+# report_keys_test.cpp runs --check-report on a real report of the build, with the build's
+# outcomes and event kinds, so that a renamed key fails a test rather than empties a table.
+REPORT_SCHEMA_VERSION = 1
+# Reads through variables that the scan cannot follow: (key, …), 0 for a list's elements.
+INDIRECT_READS = [("end_reason", "t_s"), ("end_reason", "message"),
+                  ("trunk_vs_plan", 0, "max_abs_deg")]
 
 
 @dataclass(frozen=True)
@@ -92,7 +102,12 @@ def run_job(dorsa, models, job, sessions_root, keep):
     if report.returncode != 0:
         why = (report.stderr.strip().splitlines() or ["no output"])[-1]
         return Run(job, done.returncode, wall_s, error=f"report exit {report.returncode}: {why}")
-    run = Run(job, done.returncode, wall_s, report=json.loads(report.stdout))
+    parsed = json.loads(report.stdout)
+    if parsed.get("schema_version") != REPORT_SCHEMA_VERSION:
+        return Run(job, done.returncode, wall_s,
+                   error=f"report schema_version {parsed.get('schema_version')}, this script "
+                         f"reads {REPORT_SCHEMA_VERSION}: update scripts/results.py")
+    run = Run(job, done.returncode, wall_s, report=parsed)
     if not keep:
         shutil.rmtree(folder, ignore_errors=True)  # 15–20 MB of telemetry a session
     return run
@@ -757,11 +772,87 @@ def default_controller(dorsa):
     return m.group(1).rstrip(",") if m else "twisting"
 
 
+# ------------------------------------------------------------------------- checking the keys
+
+def report_reads():
+    """Every key path this file reads from a report: report.get("k"), x.report.get("k"),
+    report["k"], and reads chained on those (report.get("a", {}).get("b")), plus INDIRECT_READS."""
+    def path(node):
+        if isinstance(node, ast.Name) and node.id == "report":
+            return ()
+        if isinstance(node, ast.Attribute) and node.attr == "report":
+            return ()
+        if isinstance(node, ast.BoolOp) and isinstance(node.op, ast.Or):
+            return path(node.values[0])
+        key = None
+        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                and node.func.attr == "get" and node.args):
+            inner, key = path(node.func.value), node.args[0]
+        elif isinstance(node, ast.Subscript):
+            inner, key = path(node.value), node.slice
+        else:
+            return None
+        if inner is None or not isinstance(key, ast.Constant) or not isinstance(key.value, str):
+            return None
+        return inner + (key.value,)
+
+    reads = set(INDIRECT_READS)
+    for node in ast.walk(ast.parse(Path(__file__).read_text())):
+        found = path(node)
+        if found:
+            reads.add(found)
+    return sorted(reads, key=str)
+
+
+def check_report(report_path, outcomes, events):
+    """Problems of a real report for this script: a key it reads that the report lacks, a schema
+    version it does not know, an outcome or event kind it names that dorsa does not have."""
+    report = json.loads(Path(report_path).read_text())
+    problems = []
+    if report.get("schema_version") != REPORT_SCHEMA_VERSION:
+        problems.append(f"schema_version {report.get('schema_version')!r}, "
+                        f"expected {REPORT_SCHEMA_VERSION}")
+    for keys in report_reads():
+        at, where = report, []
+        for k in keys:
+            where.append(str(k))
+            if isinstance(k, int):
+                ok = isinstance(at, list) and len(at) > k
+            else:
+                ok = isinstance(at, dict) and k in at
+            if not ok:
+                problems.append(f"reads {'.'.join(where)}, which the report does not have")
+                break
+            at = at[k]
+    for name in OUTCOME_RANK:
+        if name != "error" and name not in outcomes:
+            problems.append(f"OUTCOME_RANK names outcome {name!r}, which dorsa does not have")
+    for name in outcomes:
+        if name not in OUTCOME_RANK and name != "running":
+            problems.append(f"outcome {name!r} has no rank in OUTCOME_RANK")
+    for keys in report_reads():
+        if keys[0] == "event_counts" and len(keys) > 1 and keys[1] not in events:
+            problems.append(f"reads event kind {keys[1]!r}, which dorsa does not have")
+    return problems
+
+
 def parse_list(text):
     return [x for x in re.split(r"[,\s]+", text) if x]
 
 
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "--check-report":
+        checker = argparse.ArgumentParser(description="check the keys this script reads")
+        checker.add_argument("--check-report", required=True, metavar="REPORT_JSON")
+        checker.add_argument("--outcomes", required=True, help="dorsa's outcomes, comma-separated")
+        checker.add_argument("--events", required=True, help="dorsa's event kinds, comma-separated")
+        a = checker.parse_args()
+        problems = check_report(a.check_report, parse_list(a.outcomes), parse_list(a.events))
+        for p in problems:
+            print(f"results.py: {p}", file=sys.stderr)
+        print(f"{len(report_reads())} key paths read, {len(problems)} problems")
+        return 1 if problems else 0
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dorsa", required=True, help="the dorsa binary")
     parser.add_argument("--output", required=True, help="the markdown file to write")

@@ -45,20 +45,6 @@ Record::Record(const Schema& schema) : schema_(&schema), bytes_(schema.record_by
                                                        : std::numeric_limits<double>::quiet_NaN());
 }
 
-std::string_view mode_name(std::int32_t mode) {
-  switch (static_cast<LoopMode>(mode)) {
-    case LoopMode::run:
-      return "run";
-    case LoopMode::paused:
-      return "paused";
-    case LoopMode::stopping:
-      return "stopping";
-    case LoopMode::stopped:
-      return "stopped";
-  }
-  return "unknown";
-}
-
 std::string joint_column(std::string_view prefix, std::size_t joint, std::string_view suffix) {
   return fmt::format("{}{}{}", prefix, kJointNames[joint], suffix);
 }
@@ -71,58 +57,86 @@ std::string axis_column(std::string_view prefix, TrunkAxis axis) {
   return fmt::format("{}{}_deg", prefix, axis_name(axis));
 }
 
+std::string standard_column_name(StandardColumn group, std::size_t element) {
+  const StandardColumnInfo& c = kStandardColumns[static_cast<std::size_t>(group)];
+  switch (c.span) {
+    case ColumnSpan::one:
+      return std::string{c.prefix};
+    case ColumnSpan::joint:
+      return fmt::format("{}{}{}", c.prefix, kJointNames[element], c.suffix);
+    case ColumnSpan::pad:
+      return fmt::format("{}{}{}", c.prefix, element + 1, c.suffix);
+    case ColumnSpan::axis:
+      return fmt::format("{}{}{}", c.prefix, axis_name(kTrunkAxes[element]), c.suffix);
+  }
+  return {};
+}
+
 std::vector<Column> standard_columns(ColumnOptions options) {
-  std::vector<Column> c;
-  c.push_back({"t_s", ColumnType::f64, "s"});
-  c.push_back({"segment", ColumnType::i32, ""});
-  c.push_back({"mode", ColumnType::i32, ""});
-  c.push_back({"hold", ColumnType::i32, ""});
-  for (std::size_t j = 0; j < kJointCount; ++j) {
-    c.push_back({joint_column("ref_", j, "_deg"), ColumnType::f32, "deg"});
-    c.push_back({joint_column("ref_vel_", j, "_deg_s"), ColumnType::f32, "deg/s"});
-    c.push_back({joint_column("meas_", j, "_deg"), ColumnType::f32, "deg"});
-    c.push_back({joint_column("vel_est_", j, "_deg_s"), ColumnType::f32, "deg/s"});
-    c.push_back({joint_column("duty_", j, ""), ColumnType::f32, ""});
-  }
-  for (std::size_t p = 0; p < kPadCount; ++p)
-    c.push_back({pad_column("", p), ColumnType::f32, "N"});
-  for (TrunkAxis a : kTrunkAxes)
-    c.push_back({axis_column("plan_", a), ColumnType::f32, "deg"});
-  if (options.simulation_truth) {
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      c.push_back({joint_column("true_", j, "_deg"), ColumnType::f32, "deg"});
-      c.push_back({joint_column("true_vel_", j, "_deg_s"), ColumnType::f32, "deg/s"});
+  std::vector<Column> columns;
+  const auto column = [](const StandardColumnInfo& c, std::size_t element) {
+    return Column{standard_column_name(c.value, element), c.type, std::string{c.unit}};
+  };
+  for (std::size_t g = 0; g < kStandardColumns.size();) {
+    const StandardColumnInfo& first = kStandardColumns[g];
+    // A run of per-joint groups is stored joint by joint.
+    std::size_t end = g + 1;
+    if (first.span == ColumnSpan::joint)
+      while (end < kStandardColumns.size() && kStandardColumns[end].span == ColumnSpan::joint &&
+             kStandardColumns[end].simulation_truth == first.simulation_truth)
+        ++end;
+    if (!first.simulation_truth || options.simulation_truth) {
+      for (std::size_t e = 0; e < span_size(first.span); ++e)
+        for (std::size_t k = g; k < end; ++k)
+          columns.push_back(column(kStandardColumns[k], e));
     }
-    for (std::size_t p = 0; p < kPadCount; ++p)
-      c.push_back({pad_column("true_", p), ColumnType::f32, "N"});
-    for (TrunkAxis a : kTrunkAxes)
-      c.push_back({axis_column("trunk_", a), ColumnType::f32, "deg"});
+    g = end;
   }
-  return c;
+  return columns;
+}
+
+std::span<StandardColumnIds::Id> StandardColumnIds::of(StandardColumn group) {
+  switch (group) {
+    case StandardColumn::t_s:
+      return {&t_s, 1};
+    case StandardColumn::segment:
+      return {&segment, 1};
+    case StandardColumn::mode:
+      return {&mode, 1};
+    case StandardColumn::hold:
+      return {&hold, 1};
+    case StandardColumn::ref_deg:
+      return ref_deg;
+    case StandardColumn::ref_vel_deg_s:
+      return ref_vel_deg_s;
+    case StandardColumn::meas_deg:
+      return meas_deg;
+    case StandardColumn::vel_est_deg_s:
+      return vel_est_deg_s;
+    case StandardColumn::duty:
+      return duty;
+    case StandardColumn::pad_N:
+      return pad_N;
+    case StandardColumn::plan_deg:
+      return plan_deg;
+    case StandardColumn::true_deg:
+      return true_deg;
+    case StandardColumn::true_vel_deg_s:
+      return true_vel_deg_s;
+    case StandardColumn::true_pad_N:
+      return true_pad_N;
+    case StandardColumn::trunk_deg:
+      return trunk_deg;
+  }
+  return {};
 }
 
 StandardColumnIds StandardColumnIds::resolve(const Schema& schema) {
   StandardColumnIds ids;
-  ids.t_s = schema.find("t_s");
-  ids.segment = schema.find("segment");
-  ids.mode = schema.find("mode");
-  ids.hold = schema.find("hold");
-  for (std::size_t j = 0; j < kJointCount; ++j) {
-    ids.ref_deg[j] = schema.find(joint_column("ref_", j, "_deg"));
-    ids.ref_vel_deg_s[j] = schema.find(joint_column("ref_vel_", j, "_deg_s"));
-    ids.meas_deg[j] = schema.find(joint_column("meas_", j, "_deg"));
-    ids.vel_est_deg_s[j] = schema.find(joint_column("vel_est_", j, "_deg_s"));
-    ids.duty[j] = schema.find(joint_column("duty_", j, ""));
-    ids.true_deg[j] = schema.find(joint_column("true_", j, "_deg"));
-    ids.true_vel_deg_s[j] = schema.find(joint_column("true_vel_", j, "_deg_s"));
-  }
-  for (std::size_t p = 0; p < kPadCount; ++p) {
-    ids.pad_N[p] = schema.find(pad_column("", p));
-    ids.true_pad_N[p] = schema.find(pad_column("true_", p));
-  }
-  for (std::size_t a = 0; a < kTrunkAxisCount; ++a) {
-    ids.plan_deg[a] = schema.find(axis_column("plan_", kTrunkAxes[a]));
-    ids.trunk_deg[a] = schema.find(axis_column("trunk_", kTrunkAxes[a]));
+  for (const StandardColumnInfo& c : kStandardColumns) {
+    const std::span<Id> slots = ids.of(c.value);
+    for (std::size_t e = 0; e < slots.size(); ++e)
+      slots[e] = schema.find(standard_column_name(c.value, e));
   }
   return ids;
 }

@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "dsl/plan/joints.hpp"
+#include "dsl/plan/loop_mode.hpp"
+#include "dsl/plan/named_enum.hpp"
 #include "dsl/plan/pads.hpp"
 #include "dsl/plan/posture.hpp"
 
@@ -110,23 +112,104 @@ class Record {
   std::vector<std::byte> bytes_;
 };
 
-/// Loop modes as recorded in the `mode` column (agreed with engine/loop).
-enum class LoopMode : std::int32_t {
-  run = 0,       ///< the therapy advances and is controlled
-  paused = 1,    ///< the operator paused: references frozen, control on
-  stopping = 2,  ///< a stop profile is bringing the orthosis to rest
-  stopped = 3,   ///< at rest after a stop; nothing moves
-};
-std::string_view mode_name(std::int32_t mode);
+/// The `mode` column holds a LoopMode's code (dsl/plan/loop_mode.hpp, shared with engine/loop).
+using dorsa::LoopMode;
+using dorsa::mode_name;
 
 /// Which optional groups the standard columns include.
 struct ColumnOptions {
   bool simulation_truth = false;  ///< true_*, true_pad*, trunk_*: only a simulated plant has them
 };
 
-/// The standard telemetry columns (docs/sessions.md): t_s, segment, mode, hold; per joint in
-/// kJointNames order ref_, ref_vel_, meas_, vel_est_, duty_; pad1_N…pad6_N; plan_*; and with
-/// truth true_<j>_deg, true_vel_<j>_deg_s, true_pad*_N, trunk_*.
+/// The standard telemetry columns come in groups: one column, or one per joint, pad or trunk axis.
+enum class StandardColumn : std::uint8_t {
+  t_s,
+  segment,
+  mode,
+  hold,
+  ref_deg,
+  ref_vel_deg_s,
+  meas_deg,
+  vel_est_deg_s,
+  duty,
+  pad_N,
+  plan_deg,
+  true_deg,
+  true_vel_deg_s,
+  true_pad_N,
+  trunk_deg,
+};
+enum class ColumnSpan : std::uint8_t { one, joint, pad, axis };
+
+struct StandardColumnInfo {
+  StandardColumn value;
+  std::string_view name;  ///< the group: "ref_deg"
+  /// A column is named prefix + element + suffix, the element being a joint ("alpha3"), a pad's
+  /// number from 1 ("3") or an axis ("side_flexion"); `one` has only the prefix.
+  std::string_view prefix, suffix;
+  ColumnSpan span;
+  ColumnType type;
+  std::string_view unit;
+  bool simulation_truth;  ///< only a simulated plant records it
+};
+
+/// Add a new standard column here (and to the enum): its names, type and unit in every session,
+/// its place in standard_columns() and StandardColumnIds::resolve follow; the compiler then asks
+/// for its slot in StandardColumnIds and its value in the app's sink (app/session_sink.cpp).
+/// Consecutive per-joint groups are stored joint by joint (ref_theta11_deg, ref_vel_theta11_deg_s,
+/// …, then theta12). Order is the files' column order; readers go by name, never position.
+inline constexpr std::array kStandardColumns{
+    StandardColumnInfo{StandardColumn::t_s, "t_s", "t_s", "", ColumnSpan::one, ColumnType::f64, "s",
+                       false},
+    StandardColumnInfo{StandardColumn::segment, "segment", "segment", "", ColumnSpan::one,
+                       ColumnType::i32, "", false},
+    StandardColumnInfo{StandardColumn::mode, "mode", "mode", "", ColumnSpan::one, ColumnType::i32,
+                       "", false},
+    StandardColumnInfo{StandardColumn::hold, "hold", "hold", "", ColumnSpan::one, ColumnType::i32,
+                       "", false},
+    StandardColumnInfo{StandardColumn::ref_deg, "ref_deg", "ref_", "_deg", ColumnSpan::joint,
+                       ColumnType::f32, "deg", false},
+    StandardColumnInfo{StandardColumn::ref_vel_deg_s, "ref_vel_deg_s", "ref_vel_", "_deg_s",
+                       ColumnSpan::joint, ColumnType::f32, "deg/s", false},
+    StandardColumnInfo{StandardColumn::meas_deg, "meas_deg", "meas_", "_deg", ColumnSpan::joint,
+                       ColumnType::f32, "deg", false},
+    StandardColumnInfo{StandardColumn::vel_est_deg_s, "vel_est_deg_s", "vel_est_", "_deg_s",
+                       ColumnSpan::joint, ColumnType::f32, "deg/s", false},
+    StandardColumnInfo{StandardColumn::duty, "duty", "duty_", "", ColumnSpan::joint,
+                       ColumnType::f32, "", false},
+    StandardColumnInfo{StandardColumn::pad_N, "pad_N", "pad", "_N", ColumnSpan::pad,
+                       ColumnType::f32, "N", false},
+    StandardColumnInfo{StandardColumn::plan_deg, "plan_deg", "plan_", "_deg", ColumnSpan::axis,
+                       ColumnType::f32, "deg", false},
+    StandardColumnInfo{StandardColumn::true_deg, "true_deg", "true_", "_deg", ColumnSpan::joint,
+                       ColumnType::f32, "deg", true},
+    StandardColumnInfo{StandardColumn::true_vel_deg_s, "true_vel_deg_s", "true_vel_", "_deg_s",
+                       ColumnSpan::joint, ColumnType::f32, "deg/s", true},
+    StandardColumnInfo{StandardColumn::true_pad_N, "true_pad_N", "true_pad", "_N", ColumnSpan::pad,
+                       ColumnType::f32, "N", true},
+    StandardColumnInfo{StandardColumn::trunk_deg, "trunk_deg", "trunk_", "_deg", ColumnSpan::axis,
+                       ColumnType::f32, "deg", true},
+};
+static_assert(is_enum_table(kStandardColumns), "kStandardColumns: one row per StandardColumn");
+
+constexpr std::size_t span_size(ColumnSpan span) {
+  switch (span) {
+    case ColumnSpan::one:
+      return 1;
+    case ColumnSpan::joint:
+      return kJointCount;
+    case ColumnSpan::pad:
+      return kPadCount;
+    case ColumnSpan::axis:
+      return kTrunkAxisCount;
+  }
+  return 0;
+}
+
+/// Name of element `element` of a standard group: ("ref_deg", 20) → "ref_alpha3_deg".
+std::string standard_column_name(StandardColumn group, std::size_t element = 0);
+
+/// The standard telemetry columns (docs/sessions.md), from kStandardColumns.
 std::vector<Column> standard_columns(ColumnOptions options = {});
 
 /// Indices of the standard columns in a schema; absent ones are nullopt.
@@ -143,6 +226,12 @@ struct StandardColumnIds {
   PerJoint true_deg, true_vel_deg_s;
   PerPad true_pad_N;
   PerAxis trunk_deg;
+
+  /// The ids of one group, span_size(its span) of them.
+  std::span<Id> of(StandardColumn group);
+  std::span<const Id> of(StandardColumn group) const {
+    return const_cast<StandardColumnIds*>(this)->of(group);
+  }
 
   static StandardColumnIds resolve(const Schema& schema);
 };

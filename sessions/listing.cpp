@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "sessions/metrics.hpp"
+#include "sessions/report_keys.hpp"
 #include "sessions/session_reader.hpp"
 
 namespace dorsa::sessions {
@@ -23,7 +24,8 @@ std::string start_from_name(const std::string& name) {
                      name.substr(9, 2), name.substr(11, 2), name.substr(13, 2));
 }
 
-std::optional<double> number(const json& j, const char* key) {
+std::optional<double> number(const json& j, std::string_view name) {
+  const std::string key{name};
   if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
   return std::nullopt;
 }
@@ -47,8 +49,8 @@ ListedSession describe(const fs::path& folder, const std::string& relative) {
   entry.outcome = m["outcome"].get<std::string>();
   entry.writer_alive = session.writer_alive();
   if (!session.writer_alive() && m.contains("metrics") && m["metrics"].is_object()) {
-    entry.duration_s = number(m["metrics"], "duration_s");
-    entry.max_abs_error_deg = number(m["metrics"], "max_abs_error_deg");
+    entry.duration_s = number(m["metrics"], key::duration_s);
+    entry.max_abs_error_deg = number(m["metrics"], key::max_abs_error_deg);
   } else {
     // Still being written (or an older manifest without figures): compute them now.
     const Metrics metrics = compute_metrics(session.telemetry());

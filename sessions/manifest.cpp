@@ -10,23 +10,6 @@ namespace dorsa::sessions {
 
 using nlohmann::json;
 
-namespace {
-
-constexpr std::array<std::string_view, 7> kOutcomeNames{
-    "running", "completed", "stopped", "safety_stop", "fault", "failed", "interrupted"};
-
-}  // namespace
-
-std::string_view outcome_name(Outcome outcome) {
-  return kOutcomeNames[static_cast<std::size_t>(outcome)];
-}
-
-std::optional<Outcome> parse_outcome(std::string_view name) {
-  for (std::size_t i = 0; i < kOutcomeNames.size(); ++i)
-    if (kOutcomeNames[i] == name) return static_cast<Outcome>(i);
-  return std::nullopt;
-}
-
 json initial_manifest(const SessionInfo& info, std::string_view patient_folder,
                       std::chrono::system_clock::time_point start, const json& telemetry) {
   return json{

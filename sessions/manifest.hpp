@@ -11,23 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dsl/plan/outcome.hpp"
+
 namespace dorsa::sessions {
 
 inline constexpr std::string_view kManifestFormat = "dorsa-session";
 inline constexpr int kManifestFormatVersion = 1;
 
-enum class Outcome : std::uint8_t {
-  running,      ///< being written, or its writer died and nobody has looked since
-  completed,    ///< the therapy ran to its end
-  stopped,      ///< the operator stopped it
-  safety_stop,  ///< the safety supervisor stopped it
-  fault,        ///< a plant or device fault stopped it
-  failed,       ///< dorsa itself failed (an error or a bug) before the end
-  interrupted,  ///< found dead: the process ended without closing the session
-};
-
-std::string_view outcome_name(Outcome outcome);
-std::optional<Outcome> parse_outcome(std::string_view name);
+/// How a session ended: dsl/plan/outcome.hpp, shared with engine/loop and app's exit statuses.
+using dorsa::Outcome;
 
 /// What the caller knows when a session starts.
 struct SessionInfo {

@@ -16,6 +16,8 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include "dsl/plan/event_kind.hpp"
+#include "sessions/report_keys.hpp"
 #include "sessions/session_paths.hpp"
 #include "sessions/telemetry_file.hpp"
 
@@ -263,7 +265,7 @@ void SessionRecorder::Impl::run(const std::atomic<std::uint64_t>& dropped_record
     if (stopping && ring.read_available() < ring_frame && events.empty()) break;
     if (!got_records && !got_events) std::this_thread::sleep_for(options.poll_interval);
   }
-  write_event_line(last_t, "session_end",
+  write_event_line(last_t, event_name(EventKind::session_end),
                    fmt::format("session ended: {}", outcome_name(end_outcome)),
                    json{{"outcome", outcome_name(end_outcome)}, {"records", written_records}});
   sync(Clock::now());
@@ -337,7 +339,7 @@ void SessionRecorder::Impl::report_drops(std::uint64_t dropped_total, Clock::tim
   if (dropped_total == dropped_reported) return;
   // One event a second at most: a disk that cannot keep up must not also flood the log.
   if (!force && seconds_since(last_drop_report, now) < 1.0) return;
-  write_event_line(last_t, "records_dropped",
+  write_event_line(last_t, event_name(EventKind::records_dropped),
                    "the recorder fell behind: telemetry records were dropped",
                    json{{"dropped", dropped_total - dropped_reported}, {"total", dropped_total}});
   dropped_reported = dropped_total;
@@ -438,14 +440,11 @@ Status SessionRecorder::finish(const SessionEnd& end) {
 }
 
 json compact_metrics_json(const Metrics& m) {
-  const auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
-  return json{{"settle_s", m.options.settle_s},
-              {"samples", m.samples},
-              {"duration_s", m.duration_s},
-              {"rms_error_deg", opt(m.rms_error_deg)},
-              {"max_abs_error_deg", opt(m.max_abs_error_deg)},
-              {"convergence_time_s", opt(m.convergence_time_s)},
-              {"mse_eq31_max_settled", opt(m.mse_eq31_max_settled)}};
+  const json all = metrics_json(m);
+  json compact = json::object();
+  for (std::string_view k : kCompactMetricKeys)
+    compact[std::string{k}] = all.at(std::string{k});
+  return compact;
 }
 
 }  // namespace dorsa::sessions

@@ -5,6 +5,9 @@
 
 #include <fmt/format.h>
 
+#include "dsl/plan/event_kind.hpp"
+#include "sessions/report_keys.hpp"
+
 namespace dorsa::sessions {
 
 using nlohmann::json;
@@ -37,6 +40,9 @@ struct EventSummary {
 
 EventSummary summarize_events(const Session& session) {
   EventSummary summary;
+  // Every kind this dorsa knows is counted, 0 when absent, so that readers can rely on the keys.
+  for (const EventKindInfo& k : kEventKinds)
+    summary.counts[std::string{k.name}] = 0;
   std::vector<json> events;
   std::uint64_t bad_lines = 0;
   if (!session.read_events(events, bad_lines).ok()) {
@@ -46,9 +52,7 @@ EventSummary summarize_events(const Session& session) {
   for (const json& e : events) {
     const std::string kind = string_or(e, "kind", "?");
     summary.counts[kind] = summary.counts.value(kind, 0) + 1;
-    const bool ends =
-        kind == "safety_stop" || kind == "fault" || kind == "emergency_stop" || kind == "stop";
-    if (ends && summary.end_reason.is_null())
+    if (ends_therapy(kind) && summary.end_reason.is_null())
       summary.end_reason = {{"kind", kind},
                             {"t_s", e.value("t", json(nullptr))},
                             {"message", string_or(e, "message", "")}};
@@ -67,29 +71,30 @@ constexpr std::string_view kEq31Note =
 json report_json(const Session& session, const Metrics& metrics) {
   const json& m = session.manifest();
   json report{
-      {"session", session.folder().string()},
-      {"patient", string_or(m["patient"], "id")},
-      {"therapy", m["therapy"]},
-      {"script", string_or(m["script"], "path")},
-      {"script_sha256", string_or(m["script"], "sha256")},
-      {"plant", m["plant"]},
-      {"controller", string_or(m["controller"], "name")},
-      {"seed", m.value("seed", json(nullptr))},
-      {"start_utc", m["start_utc"]},
-      {"end_utc", m.value("end_utc", json(nullptr))},
-      {"outcome", m["outcome"]},
-      {"writer_alive", session.writer_alive()},
-      {"ticks", count(m, "ticks")},
-      {"overruns", count(m, "overruns")},
-      {"dropped_records", count(m, "dropped_records")},
-      {"dropped_events", count(m, "dropped_events")},
-      {"summary", m.value("summary", json::object())},
-      {"notes", json::array({kEq31Note})},
+      {key::schema_version, kReportSchemaVersion},
+      {key::session, session.folder().string()},
+      {key::patient, string_or(m["patient"], "id")},
+      {key::therapy, m["therapy"]},
+      {key::script, string_or(m["script"], "path")},
+      {key::script_sha256, string_or(m["script"], "sha256")},
+      {key::plant, m["plant"]},
+      {key::controller, string_or(m["controller"], "name")},
+      {key::seed, m.value("seed", json(nullptr))},
+      {key::start_utc, m["start_utc"]},
+      {key::end_utc, m.value("end_utc", json(nullptr))},
+      {key::outcome, m["outcome"]},
+      {key::writer_alive, session.writer_alive()},
+      {key::ticks, count(m, "ticks")},
+      {key::overruns, count(m, "overruns")},
+      {key::dropped_records, count(m, "dropped_records")},
+      {key::dropped_events, count(m, "dropped_events")},
+      {key::summary, m.value("summary", json::object())},
+      {key::notes, json::array({kEq31Note})},
   };
-  if (m.contains("interrupted")) report["interrupted"] = m["interrupted"];
+  if (m.contains("interrupted")) report[key::interrupted] = m["interrupted"];
   EventSummary events = summarize_events(session);
-  report["event_counts"] = std::move(events.counts);
-  report["end_reason"] = std::move(events.end_reason);
+  report[key::event_counts] = std::move(events.counts);
+  report[key::end_reason] = std::move(events.end_reason);
   report.update(metrics_json(metrics));
   return report;
 }

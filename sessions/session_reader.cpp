@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "dsl/plan/event_kind.hpp"
 #include "sessions/metrics.hpp"
 #include "sessions/recorder.hpp"
 
@@ -131,7 +132,7 @@ Status Session::mark_interrupted() {
     std::string line = json{
         {"t", last_t ? json(*last_t) : json(nullptr)},
         {"wall_utc", found},
-        {"kind", "interrupted"},
+        {"kind", event_name(EventKind::interrupted)},
         {"message", "session found interrupted: its writer ended without closing it"},
         {"details",
          details}}.dump();

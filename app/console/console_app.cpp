@@ -952,11 +952,10 @@ void Console::draw_live() {
   }
 
   if (a.closed) {
-    const std::string done =
-        a.close_error.empty()
-            ? fmt::format(" session {}: {} ", engine::outcome_name(a.result.outcome),
-                          a.run->folder().string())
-            : " " + a.close_error + " ";
+    const std::string done = a.close_error.empty()
+                                 ? fmt::format(" session {}: {} ", outcome_name(a.result.outcome),
+                                               a.run->folder().string())
+                                 : " " + a.close_error + " ";
     t.fill(keys_row - 1, 0,
            a.result.outcome == engine::LoopOutcome::completed ? Style::ok : Style::near);
     t.put(keys_row - 1, 0, done,

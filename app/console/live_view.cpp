@@ -100,7 +100,7 @@ LiveView live_view(const LiveFrame& frame, const Plan& plan, const engine::Safet
   view.state =
       view.started ? upper(sessions::mode_name(static_cast<std::int32_t>(tick.mode))) : "STARTING";
   for (auto e = events.rbegin(); e != events.rend(); ++e) {
-    const std::string_view kind = engine::event_kind_name(e->kind);
+    const std::string_view kind = event_name(e->kind);
     if (!changes_state(kind)) continue;
     view.reason = std::string(e->message());
     if (kind == "complete") view.state = finished ? "COMPLETED" : view.state;
@@ -113,7 +113,7 @@ LiveView live_view(const LiveFrame& frame, const Plan& plan, const engine::Safet
                                                                                       : Level::near;
   // A stop that is not a completion is red even before the drive is cut.
   for (const LiveEvent& e : events) {
-    const std::string_view kind = engine::event_kind_name(e.kind);
+    const std::string_view kind = event_name(e.kind);
     if (kind == "emergency_stop" || kind == "safety_stop" || kind == "fault")
       view.state_level = Level::over;
   }
@@ -173,8 +173,8 @@ LiveView live_view(const LiveFrame& frame, const Plan& plan, const engine::Safet
 
   const std::size_t first = events.size() > max_events ? events.size() - max_events : 0;
   for (std::size_t i = first; i < events.size(); ++i)
-    view.events.push_back({events[i].t_s, std::string(engine::event_kind_name(events[i].kind)),
-                           std::string(events[i].message())});
+    view.events.push_back(
+        {events[i].t_s, std::string(event_name(events[i].kind)), std::string(events[i].message())});
   return view;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "app/session_sink.hpp"
 #include "dsl/dsl.hpp"
 #include "engine/loop/simulation.hpp"
 #include "engine/loop/telemetry_sink.hpp"
@@ -106,56 +107,9 @@ class CountingSink final : public TelemetrySink {
   double duty_sum_ = 0.0;
 };
 
-/// Records every tick as one record of the standard columns with the simulation's truth, and
-/// every event into the event log, through the real SessionRecorder (its ring, its thread, its
-/// files): the work of the app's session sink (app/session_sink.cpp, which the app owns and a
-/// benchmark cannot link), column for column.
-class RecorderSink final : public TelemetrySink {
- public:
-  explicit RecorderSink(sessions::SessionRecorder& recorder)
-      : recorder_(recorder),
-        ids_(sessions::StandardColumnIds::resolve(recorder.schema())),
-        record_(recorder.make_record()) {}
-
-  void record(const TickTelemetry& tick) noexcept override {
-    put(ids_.t_s, tick.t_s);
-    put(ids_.segment, tick.segment);
-    put(ids_.mode, static_cast<double>(tick.mode));
-    put(ids_.hold, tick.hold ? 1.0 : 0.0);
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      put(ids_.ref_deg[j], tick.reference_deg[j]);
-      put(ids_.ref_vel_deg_s[j], tick.reference_velocity_deg_s[j]);
-      put(ids_.meas_deg[j], tick.measured_deg[j]);
-      put(ids_.vel_est_deg_s[j], tick.velocity_estimate_deg_s[j]);
-      put(ids_.duty[j], tick.duty[j]);
-      put(ids_.true_deg[j], tick.truth.angle_deg[j]);
-      put(ids_.true_vel_deg_s[j], tick.truth.velocity_deg_s[j]);
-    }
-    for (std::size_t p = 0; p < kPadCount; ++p) {
-      put(ids_.pad_N[p], tick.pad_force_N[p]);
-      put(ids_.true_pad_N[p], tick.truth.pad_force_N[p]);
-    }
-    for (const TrunkAxis axis : kTrunkAxes) {
-      const auto a = static_cast<std::size_t>(axis);
-      put(ids_.plan_deg[a], tick.planned[axis]);
-      put(ids_.trunk_deg[a], tick.truth.trunk[axis]);
-    }
-    recorder_.push(record_);
-  }
-
-  void event(double t_s, LoopEventKind kind, std::string_view message) noexcept override {
-    recorder_.event(t_s, event_kind_name(kind), message);
-  }
-
- private:
-  void put(const sessions::StandardColumnIds::Id& id, double value) {
-    if (id) record_.set(*id, value);
-  }
-
-  sessions::SessionRecorder& recorder_;
-  sessions::StandardColumnIds ids_;
-  sessions::Record record_;
-};
+/// Records every tick through the app's own session sink (app/session_sink.cpp, compiled into
+/// the benchmark) and the real SessionRecorder: its ring, its thread, its files.
+using RecorderSink = app::SessionSink;
 
 /// A session recorder for a simulation, writing under `root`.
 inline std::unique_ptr<sessions::SessionRecorder> recorder_for(const Simulation& sim,

@@ -5,15 +5,19 @@
 #include <cstdint>
 #include <string_view>
 
+#include "dsl/plan/event_kind.hpp"
 #include "dsl/plan/joints.hpp"
+#include "dsl/plan/loop_mode.hpp"
 #include "dsl/plan/pads.hpp"
 #include "dsl/plan/posture.hpp"
 #include "engine/model/plant.hpp"
 
 namespace dorsa::engine {
 
-/// Loop modes, as recorded (the `mode` column of docs/sessions.md).
-enum class LoopMode : std::int32_t { run = 0, paused = 1, stopping = 2, stopped = 3 };
+/// Loop modes and event kinds are shared with sessions/: defined once, in dsl/plan/loop_mode.hpp
+/// and dsl/plan/event_kind.hpp.
+using dorsa::LoopMode;
+using LoopEventKind = EventKind;
 
 /// One tick, as recorded.
 struct TickTelemetry {
@@ -32,24 +36,6 @@ struct TickTelemetry {
   bool has_truth = false;  ///< simulation: `truth` is the plant's real state
   PlantTruth truth;
 };
-
-/// Event kinds of the event log.
-enum class LoopEventKind : std::uint8_t {
-  start,
-  segment,
-  pause,
-  resume,
-  force_hold,
-  force_release,
-  stop,
-  emergency_stop,
-  safety_stop,
-  fault,
-  overrun,
-  complete,
-};
-
-std::string_view event_kind_name(LoopEventKind kind);
 
 class TelemetrySink {
  public:

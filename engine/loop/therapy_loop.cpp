@@ -32,50 +32,6 @@ class Message {
 
 }  // namespace
 
-std::string_view outcome_name(LoopOutcome outcome) {
-  switch (outcome) {
-    case LoopOutcome::completed:
-      return "completed";
-    case LoopOutcome::stopped:
-      return "stopped";
-    case LoopOutcome::safety_stop:
-      return "safety_stop";
-    case LoopOutcome::fault:
-      return "fault";
-  }
-  return "?";
-}
-
-std::string_view event_kind_name(LoopEventKind kind) {
-  switch (kind) {
-    case LoopEventKind::start:
-      return "start";
-    case LoopEventKind::segment:
-      return "segment";
-    case LoopEventKind::pause:
-      return "pause";
-    case LoopEventKind::resume:
-      return "resume";
-    case LoopEventKind::force_hold:
-      return "force_hold";
-    case LoopEventKind::force_release:
-      return "force_release";
-    case LoopEventKind::stop:
-      return "stop";
-    case LoopEventKind::emergency_stop:
-      return "emergency_stop";
-    case LoopEventKind::safety_stop:
-      return "safety_stop";
-    case LoopEventKind::fault:
-      return "fault";
-    case LoopEventKind::overrun:
-      return "overrun";
-    case LoopEventKind::complete:
-      return "complete";
-  }
-  return "?";
-}
-
 LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
   const double T = settings.period_s;
   const Plan& plan = parts.plan;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "dsl/plan/outcome.hpp"
 #include "dsl/plan/plan.hpp"
 #include "engine/control/controller_set.hpp"
 #include "engine/loop/operator_commands.hpp"
@@ -30,14 +31,9 @@ struct LoopSettings {
   double record_after_cut_s = 0.5;
 };
 
-enum class LoopOutcome : std::uint8_t {
-  completed,    ///< the plan ran to its end
-  stopped,      ///< the operator stopped it (controlled stop or emergency stop)
-  safety_stop,  ///< the supervisor stopped it
-  fault,        ///< the sensors or the plant failed
-};
-
-std::string_view outcome_name(LoopOutcome outcome);
+/// The loop ends with one of the outcomes marked `from_loop` in dsl/plan/outcome.hpp (completed,
+/// stopped, safety_stop, fault), the same values the session records.
+using LoopOutcome = Outcome;
 
 struct LoopResult {
   LoopOutcome outcome = LoopOutcome::completed;

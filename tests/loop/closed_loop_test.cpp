@@ -112,8 +112,8 @@ Figures run(std::string_view body, const Movement& movement, std::string_view co
   if (f.result.outcome != LoopOutcome::completed || f.sink->has_event(LoopEventKind::force_hold))
     for (const RecordingSink::Event& e : f.sink->events())
       if (e.kind != LoopEventKind::segment)
-        std::fprintf(stderr, "  %7.2f s %s: %s\n", e.t_s,
-                     std::string(event_kind_name(e.kind)).c_str(), e.message.c_str());
+        std::fprintf(stderr, "  %7.2f s %s: %s\n", e.t_s, std::string(event_name(e.kind)).c_str(),
+                     e.message.c_str());
   return f;
 }
 

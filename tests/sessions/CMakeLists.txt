@@ -23,9 +23,19 @@ if(TARGET dorsa)
   add_dependencies(sessions_cli_test dorsa)
   target_compile_definitions(sessions_cli_test PRIVATE DORSA_BINARY="$<TARGET_FILE:dorsa>")
 
-  # scripts/results.sh end to end on a tiny therapy: the document's numbers are the reports'.
   find_package(Python3 COMPONENTS Interpreter)
   if(Python3_Interpreter_FOUND)
+    # The report's keys, event kinds and outcomes against their one definition and against what
+    # scripts/results.py reads, on a real session.
+    dorsa_add_test(sessions_report_keys_test
+      SOURCES report_keys_test.cpp
+      LIBS dorsa_sessions nlohmann_json::nlohmann_json
+      PROPERTIES LABELS end-to-end TIMEOUT 120)
+    add_dependencies(sessions_report_keys_test dorsa)
+    target_compile_definitions(sessions_report_keys_test PRIVATE
+      DORSA_BINARY="$<TARGET_FILE:dorsa>" DORSA_PYTHON="${Python3_EXECUTABLE}")
+
+    # scripts/results.sh end to end on a tiny therapy: the document's numbers are the reports'.
     add_test(NAME results_generator_test
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/results_generator_test.py
                      --dorsa $<TARGET_FILE:dorsa>

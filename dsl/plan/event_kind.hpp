@@ -1,0 +1,80 @@
+// The kinds of the session's event log (`events.jsonl`, docs/sessions.md): what the control loop
+// reports (engine/), what the recorder and the reader add (sessions/), and what reports count.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "dsl/plan/named_enum.hpp"
+
+namespace dorsa {
+
+enum class EventKind : std::uint8_t {
+  start,
+  segment,
+  pause,
+  resume,
+  force_hold,
+  force_release,
+  stop,
+  emergency_stop,
+  safety_stop,
+  fault,
+  overrun,
+  complete,
+  records_dropped,
+  session_end,
+  interrupted,
+};
+
+struct EventKindInfo {
+  EventKind value;
+  std::string_view name;  ///< the `kind` of the log line
+  /// The cause of an early end: a report's `end_reason` is the first event of such a kind.
+  bool ends_therapy;
+  std::string_view meaning;
+};
+
+/// Add a new event kind here (and to the enum): its name in the log, its count in every report
+/// (`event_counts`) and whether it can be a report's `end_reason` follow from this row.
+inline constexpr std::array kEventKinds{
+    EventKindInfo{EventKind::start, "start", false, "the therapy starts"},
+    EventKindInfo{EventKind::segment, "segment", false, "a plan segment starts"},
+    EventKindInfo{EventKind::pause, "pause", false, "the operator paused"},
+    EventKindInfo{EventKind::resume, "resume", false, "the operator resumed"},
+    EventKindInfo{EventKind::force_hold, "force_hold", false,
+                  "a pad force above its limit holds the movement"},
+    EventKindInfo{EventKind::force_release, "force_release", false,
+                  "the pad forces are back within limits"},
+    EventKindInfo{EventKind::stop, "stop", true, "a controlled stop, or the drive cut after it"},
+    EventKindInfo{EventKind::emergency_stop, "emergency_stop", true, "the emergency stop"},
+    EventKindInfo{EventKind::safety_stop, "safety_stop", true, "the supervisor stopped it"},
+    EventKindInfo{EventKind::fault, "fault", true, "a sensor, link or plant fault"},
+    EventKindInfo{EventKind::overrun, "overrun", false, "a tick missed its deadline"},
+    EventKindInfo{EventKind::complete, "complete", false, "the plan ran to its end"},
+    EventKindInfo{EventKind::records_dropped, "records_dropped", false,
+                  "the recorder fell behind and dropped telemetry records"},
+    EventKindInfo{EventKind::session_end, "session_end", false, "the recorder closed the session"},
+    EventKindInfo{EventKind::interrupted, "interrupted", false,
+                  "a reader found the session's writer dead"},
+};
+static_assert(is_enum_table(kEventKinds), "kEventKinds: one row per EventKind, in order");
+
+constexpr std::string_view event_name(EventKind kind) {
+  return name_in(kEventKinds, kind);
+}
+
+constexpr std::optional<EventKind> parse_event_kind(std::string_view name) {
+  return value_named(kEventKinds, name);
+}
+
+/// True for a kind that explains why a therapy ended early (stop, emergency stop, safety, fault).
+constexpr bool ends_therapy(std::string_view name) {
+  for (const EventKindInfo& k : kEventKinds)
+    if (k.name == name) return k.ends_therapy;
+  return false;
+}
+
+}  // namespace dorsa
