@@ -19,6 +19,7 @@ struct CheckOptions {
   std::vector<std::string> scripts;
   std::string patient;
   std::string kinematics;
+  bool linear = false;
 };
 
 std::size_t warnings_in(const Diagnostics& diagnostics) {
@@ -33,12 +34,13 @@ int run_check(const CheckOptions& options, const Context& context) {
 
   const Loaded<std::optional<PatientProfile>> patient = load_patient(options.patient, err);
   if (!patient) return patient.exit_code;
-  // The joints' mechanical limits: the models folder's map unless --kinematics names another.
-  const Loaded<engine::LinearKinematicMap> map =
-      load_linear_map(options.kinematics, context.models_dir, err);
+  // The joints' mechanical limits, judged on the path `dorsa run` tracks (the pad-keeping map of
+  // the models folder), or with --linear on the linear map's.
+  const Loaded<std::unique_ptr<KinematicMap>> map =
+      load_kinematic_map(options.linear, options.kinematics, context.models_dir, err);
   if (!map) return map.exit_code;
 
-  const dsl::CheckOptions check{*patient.value ? &**patient.value : nullptr, &*map.value};
+  const dsl::CheckOptions check{*patient.value ? &**patient.value : nullptr, map.value->get()};
   int status = kExitOk;
   for (const std::string& path : options.scripts) {
     const auto text = read_or_complain(path, dsl::kMaxScriptBytes, err);
@@ -67,9 +69,14 @@ Command add_check_command(CLI::App& parent, const Context& context) {
   cli->add_option("scripts", options->scripts, "Therapy scripts (.dorsa)")->required();
   cli->add_option("--patient", options->patient,
                   "Patient profile (TOML, docs/patients.md) whose limits apply");
+  CLI::Option* linear = cli->add_flag(
+      "--linear", options->linear,
+      "Judge the joint limits on the linear kinematic map's path (default: the pad-keeping map "
+      "that dorsa run tracks)");
   cli->add_option("--kinematics", options->kinematics,
-                  "Kinematic map with the joints' mechanical limits (default: "
-                  "kinematic-map.toml in the models folder)");
+                  "With --linear: the linear map's file, with the joints' mechanical limits "
+                  "(default: kinematic-map.toml in the models folder)")
+      ->needs(linear);
   cli->footer(
       "Diagnostics go to stderr as path:line:col: error|warning: message, with the source line "
       "and a caret; each valid script gets one summary line on stdout (segments, duration, peak "

@@ -5,6 +5,7 @@
 #include "app/exit_codes.hpp"
 #include "dsl/language_limits.hpp"
 #include "dsl/text_file.hpp"
+#include "engine/plant/pad_consistent_kinematic_map.hpp"
 #include "sessions/session_paths.hpp"
 
 namespace dorsa::app {
@@ -47,6 +48,26 @@ Loaded<engine::LinearKinematicMap> load_linear_map(const std::string& path,
   dsl::render(err, map.diagnostics, *text);
   if (!map.ok()) return {std::nullopt, kExitInvalidInput};
   return {std::move(map.value), kExitOk};
+}
+
+Loaded<std::unique_ptr<KinematicMap>> load_kinematic_map(bool linear,
+                                                         const std::string& linear_path,
+                                                         const std::filesystem::path& models_dir,
+                                                         std::ostream& err) {
+  if (linear) {
+    Loaded<engine::LinearKinematicMap> map = load_linear_map(linear_path, models_dir, err);
+    if (!map) return {std::nullopt, map.exit_code};
+    return {std::make_unique<engine::LinearKinematicMap>(std::move(*map.value)), kExitOk};
+  }
+  // Its rows come from the linear map's file: read it first, so that a missing or unreadable one
+  // is a usage error (2) with the same words as for --linear.
+  if (const Loaded<engine::LinearKinematicMap> rows = load_linear_map("", models_dir, err); !rows)
+    return {std::nullopt, rows.exit_code};
+  Result<engine::PadConsistentKinematicMap> map =
+      engine::PadConsistentKinematicMap::load(models_dir);
+  dsl::render(err, map.diagnostics, "");
+  if (!map.ok()) return {std::nullopt, kExitInvalidInput};
+  return {std::make_unique<engine::PadConsistentKinematicMap>(std::move(*map.value)), kExitOk};
 }
 
 std::filesystem::path sessions_root(const std::string& option) {

@@ -5,10 +5,12 @@
 #include <cstddef>
 #include <filesystem>
 #include <iosfwd>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "dsl/dsl.hpp"
+#include "dsl/plan/kinematic_map.hpp"
 #include "engine/trajectory/linear_kinematic_map.hpp"
 #include "sessions/session_reader.hpp"
 
@@ -41,6 +43,14 @@ Loaded<CheckedScript> load_script(const std::string& path, const dsl::CheckOptio
 Loaded<engine::LinearKinematicMap> load_linear_map(const std::string& path,
                                                    const std::filesystem::path& models_dir,
                                                    std::ostream& err);
+
+/// The kinematic map a command plans with: the pad-keeping map of the models folder (what
+/// `dorsa run` tracks), or with `linear` the linear map at `linear_path` (else the models
+/// folder's), for comparison. Diagnostics go to err.
+Loaded<std::unique_ptr<KinematicMap>> load_kinematic_map(bool linear,
+                                                         const std::string& linear_path,
+                                                         const std::filesystem::path& models_dir,
+                                                         std::ostream& err);
 
 /// --sessions, else the default sessions folder (sessions/session_paths.hpp).
 std::filesystem::path sessions_root(const std::string& option);

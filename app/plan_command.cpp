@@ -1,5 +1,6 @@
-// dorsa plan FILE --csv OUT [--rate HZ] [--patient P] [--kinematics FILE] [--velocity]: the
-// joint references a therapy produces, sampled as the control loop will see them.
+// dorsa plan FILE --csv OUT [--rate HZ] [--patient P] [--linear [--kinematics FILE]] [--velocity]:
+// the joint references a therapy produces, sampled as the control loop will see them — through
+// the pad-keeping map `dorsa run` tracks, or the linear map for comparison.
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -33,6 +34,7 @@ struct PlanOptions {
   double rate_hz = 100.0;
   std::string patient;
   std::string kinematics;
+  bool linear = false;
   bool velocity = false;
 };
 
@@ -70,16 +72,18 @@ int run_plan(const PlanOptions& options, const Context& context) {
 
   const Loaded<std::optional<PatientProfile>> patient = load_patient(options.patient, err);
   if (!patient) return patient.exit_code;
-  const Loaded<engine::LinearKinematicMap> map =
-      load_linear_map(options.kinematics, context.models_dir, err);
+  // The map `dorsa run` builds its references with (engine/loop/simulation.cpp), so that these are
+  // the references the orthosis follows; the checker judges the joint limits on the same path.
+  const Loaded<std::unique_ptr<KinematicMap>> map =
+      load_kinematic_map(options.linear, options.kinematics, context.models_dir, err);
   if (!map) return map.exit_code;
   const PatientProfile* profile = *patient.value ? &**patient.value : nullptr;
   const Loaded<CheckedScript> script =
-      load_script(options.script, dsl::CheckOptions{profile, &*map.value}, err);
+      load_script(options.script, dsl::CheckOptions{profile, map.value->get()}, err);
   if (!script) return script.exit_code;
 
   Result<engine::ReferenceTrajectory> reference =
-      engine::ReferenceTrajectory::build(script.value->plan, *map.value);
+      engine::ReferenceTrajectory::build(script.value->plan, **map.value);
   dsl::render(err, reference.diagnostics, script.value->text);
   if (!reference.ok()) return kExitInvalidInput;
 
@@ -107,14 +111,22 @@ Command add_plan_command(CLI::App& parent, const Context& context) {
       ->check(CLI::Range(1e-3, kMaxRate_hz));
   cli->add_option("--patient", options->patient,
                   "Patient profile (TOML, docs/patients.md) whose limits apply");
+  CLI::Option* linear = cli->add_flag(
+      "--linear", options->linear,
+      "Plan with the linear kinematic map, for comparison (default: the pad-keeping map that "
+      "dorsa run tracks)");
   cli->add_option("--kinematics", options->kinematics,
-                  "Kinematic map (default: kinematic-map.toml in the models folder)");
+                  "With --linear: the linear map's file (default: kinematic-map.toml in the "
+                  "models folder)")
+      ->needs(linear);
   cli->add_flag("--velocity", options->velocity,
                 "Add vel_<axis> and vel_<joint> columns (deg/s) after the angles");
   cli->footer(
       "One row per sample from t = 0 to the end of the therapy inclusive: t (s), the trunk axes "
       "flexion, side_flexion, rotation (deg; + flexion, left, left), then the 23 joints theta11 "
-      "... alpha5 (deg). See docs/references.md.\nExit status: 0 written, 1 the script, profile "
+      "... alpha5 (deg): the references dorsa run tracks with the same models (its pad-keeping "
+      "map), unless --linear. See docs/references.md.\nExit status: 0 written, 1 the script, "
+      "profile "
       "or kinematic map has errors (diagnostics on stderr), 2 usage error or a file that cannot "
       "be read or written.");
   return Command{cli, [options, &context] { return run_plan(*options, context); }};

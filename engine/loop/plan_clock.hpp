@@ -19,7 +19,17 @@ class PlanClock {
                          : (progress_ - step < 0.0 ? 0.0 : progress_ - step);
     const double previous_rate = rate_;
     rate_ = progress_ * progress_ * (3.0 - 2.0 * progress_);
-    plan_time_s_ += 0.5 * (previous_rate + rate_) * dt_s;  // trapezoid: exact for linear ramps
+    if (previous_rate == 1.0 && rate_ == 1.0) {
+      // At full rate, plan time is the last change plus n whole ticks, n / (1/T): t = k/100 is
+      // then the same double `dorsa plan` samples (i/rate), not a running sum 0.01 + 0.01 + …
+      // that drifts across a segment boundary, where the reference velocity steps.
+      ++steady_ticks_;
+      plan_time_s_ = steady_since_s_ + static_cast<double>(steady_ticks_) / (1.0 / dt_s);
+    } else {
+      plan_time_s_ += 0.5 * (previous_rate + rate_) * dt_s;  // trapezoid: exact for linear ramps
+      steady_since_s_ = plan_time_s_;
+      steady_ticks_ = 0;
+    }
     rate_derivative_per_s_ =
         ramp_s_ > 0.0 && progress_ > 0.0 && progress_ < 1.0
             ? (running_ ? 1.0 : -1.0) * 6.0 * progress_ * (1.0 - progress_) / ramp_s_
@@ -39,6 +49,8 @@ class PlanClock {
   double rate_ = 1.0;
   double rate_derivative_per_s_ = 0.0;
   double plan_time_s_ = 0.0;
+  double steady_since_s_ = 0.0;  ///< plan time when the rate last reached 1
+  long long steady_ticks_ = 0;   ///< ticks at full rate since then
 };
 
 }  // namespace dorsa::engine

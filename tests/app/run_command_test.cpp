@@ -2,8 +2,10 @@
 // signals. The simulated orthosis runs ~40× real time, so the scripts here are short; the signal
 // tests pace the loop by the clock (--realtime) so that "when" means something.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -259,6 +261,79 @@ TEST_F(RunCommand, TheDemoRunsTheExampleAndPrintsItsReport) {
   EXPECT_NE(r.out.find("eq. 31"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("medium"), std::string::npos);
   EXPECT_TRUE(fs::is_directory(last_line(r.out)));
+}
+
+/// A CSV of numbers with a header, as columns by name.
+std::map<std::string, std::vector<double>> csv_columns(const std::string& text) {
+  std::istringstream lines(text);
+  std::string line;
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<double>> columns;
+  if (!std::getline(lines, line)) return columns;
+  std::istringstream header(line);
+  for (std::string cell; std::getline(header, cell, ',');)
+    names.push_back(cell);
+  while (std::getline(lines, line)) {
+    std::istringstream row(line);
+    std::size_t c = 0;
+    for (std::string cell; std::getline(row, cell, ',') && c < names.size(); ++c)
+      columns[names[c]].push_back(std::stod(cell));
+  }
+  return columns;
+}
+
+TEST_F(RunCommand, PlanWritesTheReferencesRunTracks) {
+  // Movements that bend the column and swing the arms, so that the pad-keeping map and the
+  // linear one part (the arms' joints are where they differ).
+  const std::string path = script("mixed.dorsa",
+                                  "therapy \"mixed\"\nflexion 10 deg in 4 s\n"
+                                  "rotation left 6 deg in 3 s\nhold 1 s\nneutral in 4 s\n");
+  const ProcessResult planned = run({"plan", path, "--csv", "-", "--velocity"});
+  ASSERT_EQ(planned.status, 0) << planned.err;
+  const ProcessResult linear = run({"plan", path, "--csv", "-", "--linear"});
+  ASSERT_EQ(linear.status, 0) << linear.err;
+  const ProcessResult ran = run({"run", path, "--sim", "--sessions", sessions_.string()});
+  ASSERT_EQ(ran.status, 0) << ran.err;
+  std::vector<std::string> export_args{"export", last_line(ran.out), "--csv", "-", "--columns"};
+  std::string columns = "t_s";
+  for (const char* name :
+       {"theta11", "theta12", "theta13", "theta21", "theta22", "theta23", "theta31", "theta32",
+        "theta33", "theta41", "theta42", "theta43", "theta51", "theta52", "theta53", "theta61",
+        "theta62", "theta63", "alpha1",  "alpha2",  "alpha3",  "alpha4",  "alpha5"})
+    columns += std::string(",ref_") + name + "_deg,ref_vel_" + name + "_deg_s";
+  export_args.push_back(columns);
+  const ProcessResult exported = run(export_args);
+  ASSERT_EQ(exported.status, 0) << exported.err;
+
+  const auto plan = csv_columns(planned.out), lin = csv_columns(linear.out),
+             rec = csv_columns(exported.out);
+  ASSERT_EQ(plan.at("t").size(), 1201u);  // 12 s at 100 Hz, both ends
+  // The run's record at each planned instant: same references, to the float32 the telemetry
+  // keeps (6e-8 relative) and the 6 decimals plan prints (5e-7).
+  std::size_t matched = 0;
+  double worst_linear_gap = 0.0;
+  const std::vector<double>& t_s = rec.at("t_s");
+  for (std::size_t r = 0; r < t_s.size(); ++r) {
+    const double i = std::round(t_s[r] * 100.0);
+    if (std::abs(t_s[r] * 100.0 - i) > 1e-6 || i < 0 || i >= 1201) continue;
+    const auto k = static_cast<std::size_t>(i);
+    ASSERT_NEAR(plan.at("t")[k], t_s[r], 1e-9);
+    ++matched;
+    for (const auto& [name, values] : rec) {
+      if (name == "t_s") continue;
+      const bool velocity = name.starts_with("ref_vel_");
+      const std::string joint =
+          velocity ? name.substr(8, name.size() - 8 - 6) : name.substr(4, name.size() - 4 - 4);
+      const double expected = plan.at(velocity ? "vel_" + joint : joint)[k];
+      ASSERT_NEAR(values[r], expected, 6e-7 + 1.2e-7 * std::abs(expected))
+          << name << " at t = " << t_s[r];
+      if (!velocity)
+        worst_linear_gap = std::max(worst_linear_gap, std::abs(lin.at(joint)[k] - values[r]));
+    }
+  }
+  EXPECT_EQ(matched, 1201u) << "every planned instant is a recorded tick";
+  // And the comparison can fail: the linear map's references are not what the orthosis follows.
+  EXPECT_GT(worst_linear_gap, 0.05);
 }
 
 }  // namespace

@@ -113,12 +113,16 @@ TEST_F(CheckCommand, ErrorsExitWithOneAndValidFilesAreStillSummarised) {
 }
 
 TEST_F(CheckCommand, TheKinematicMapComesFromTheModelsOrKinematics) {
-  // The models folder's map by default; --kinematics names another; --models another folder.
+  // The models folder's pad-keeping map by default; --linear --kinematics names a linear map;
+  // --models another folder.
   const std::string map = (fs::path(DORSA_SOURCE_DIR) / "models/kinematic-map.toml").string();
-  const Outcome named = dorsa({"check", "--kinematics", map, "examples/flexion-program.dorsa"});
+  const Outcome named =
+      dorsa({"check", "--linear", "--kinematics", map, "examples/flexion-program.dorsa"});
   EXPECT_EQ(named.status, 0) << named.err;
-  const Outcome broken = dorsa(
-      {"check", "--kinematics", write("broken.toml", "not = [valid"), "examples/warm-up.dorsa"});
+  const Outcome alone = dorsa({"check", "--kinematics", map, "examples/flexion-program.dorsa"});
+  EXPECT_EQ(alone.status, 2) << "--kinematics names a linear map: it needs --linear";
+  const Outcome broken = dorsa({"check", "--linear", "--kinematics",
+                                write("broken.toml", "not = [valid"), "examples/warm-up.dorsa"});
   EXPECT_EQ(broken.status, 1);
   EXPECT_NE(broken.err.find("broken.toml:1:"), std::string::npos) << broken.err;
   EXPECT_EQ(broken.out, "");

@@ -112,7 +112,7 @@ Plan flexion_plan() {
 TEST_F(PlanCommand, WritesOneRowPerSampleMatchingTheLibrary) {
   const fs::path script = write("flexion.dorsa", kFlexion);
   const fs::path csv = dir_ / "flexion.csv";
-  const Outcome run = dorsa("plan '" + script.string() + "' --csv '" + csv.string() + "'");
+  const Outcome run = dorsa("plan '" + script.string() + "' --csv '" + csv.string() + "' --linear");
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_EQ(run.err, "");
   const auto rows = rows_of(slurp(csv));
@@ -153,8 +153,8 @@ TEST_F(PlanCommand, WritesOneRowPerSampleMatchingTheLibrary) {
 TEST_F(PlanCommand, RateAndVelocityColumns) {
   const fs::path script = write("flexion.dorsa", kFlexion);
   const fs::path csv = dir_ / "flexion.csv";
-  const Outcome run =
-      dorsa("plan '" + script.string() + "' --csv '" + csv.string() + "' --rate 10 --velocity");
+  const Outcome run = dorsa("plan '" + script.string() + "' --csv '" + csv.string() +
+                            "' --rate 10 --velocity --linear");
   ASSERT_EQ(run.status, 0) << run.err;
   const auto rows = rows_of(slurp(csv));
   ASSERT_EQ(rows.size(), 1u + 35u * 10u + 1u);
@@ -197,7 +197,7 @@ TEST_F(PlanCommand, StandardOutputGetsTheSameCsv) {
 TEST_F(PlanCommand, WarmUpCyclesGoToIOverNOfTheAmplitude) {
   const fs::path script =
       write("warmup.dorsa", "warm-up 3 cycles {\n  flexion 45 deg in 16 s\n  neutral in 16 s\n}\n");
-  const Outcome run = dorsa("plan '" + script.string() + "' --csv - --rate 1");
+  const Outcome run = dorsa("plan '" + script.string() + "' --csv - --rate 1 --linear");
   ASSERT_EQ(run.status, 0) << run.err;
   const auto rows = rows_of(run.out);
   ASSERT_EQ(rows.size(), 1u + 96u + 1u);
@@ -224,16 +224,21 @@ TEST_F(PlanCommand, AnInvalidScriptPrintsItsDiagnosticsAndExits1) {
 TEST_F(PlanCommand, AnInvalidKinematicMapExits1AndAnUnreadableOne2) {
   const fs::path script = write("flexion.dorsa", kFlexion);
   const fs::path bad_map = write("map.toml", "[[joint]]\nname = \"alpha9\"\n");
-  Outcome run =
-      dorsa("plan '" + script.string() + "' --csv - --kinematics '" + bad_map.string() + "'");
+  Outcome run = dorsa("plan '" + script.string() + "' --csv - --linear --kinematics '" +
+                      bad_map.string() + "'");
   EXPECT_EQ(run.status, 1);
   EXPECT_NE(run.err.find(bad_map.string() + ":2:8: error: unknown joint 'alpha9'"),
             std::string::npos)
       << run.err;
-  run = dorsa("plan '" + script.string() + "' --csv - --kinematics '" + (dir_ / "none").string() +
-              "'");
+  run = dorsa("plan '" + script.string() + "' --csv - --linear --kinematics '" +
+              (dir_ / "none").string() + "'");
   EXPECT_EQ(run.status, 2);
   EXPECT_NE(run.err.find("cannot read"), std::string::npos) << run.err;
+  // The pad-keeping map is the models folder's: a linear map's file without --linear is a
+  // usage error, not silently ignored.
+  run = dorsa("plan '" + script.string() + "' --csv - --kinematics '" + bad_map.string() + "'");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.err.find("--linear"), std::string::npos) << run.err;
 }
 
 TEST_F(PlanCommand, PatientProfiles) {
@@ -289,6 +294,7 @@ TEST_F(PlanCommand, HelpDescribesTheOutput) {
   const Outcome run = dorsa("plan --help");
   EXPECT_EQ(run.status, 0);
   EXPECT_NE(run.out.find("--velocity"), std::string::npos);
+  EXPECT_NE(run.out.find("--linear"), std::string::npos);
   EXPECT_NE(run.out.find("Exit status"), std::string::npos);
 }
 
