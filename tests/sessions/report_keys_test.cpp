@@ -18,6 +18,7 @@
 
 #include "dsl/plan/event_kind.hpp"
 #include "dsl/plan/outcome.hpp"
+#include "sessions/columns.hpp"
 #include "tests/support/process.hpp"
 
 namespace dorsa::sessions {
@@ -82,6 +83,32 @@ class ReportKeys : public ::testing::Test {
   static inline json* report_ = nullptr;
   static inline int run_status_ = -1;
 };
+
+TEST(StandardColumns, EveryGroupHasItsSlotsAndEveryColumnIsFound) {
+  const Schema schema{standard_columns({.simulation_truth = true})};
+  // docs/sessions.md: 4 + 5 per joint + 6 pads + 3 axes, and with the truth 2 per joint + 6 + 3.
+  EXPECT_EQ(schema.size(), 4 + 5 * kJointCount + kPadCount + kTrunkAxisCount + 2 * kJointCount +
+                               kPadCount + kTrunkAxisCount);
+  EXPECT_EQ(standard_columns().size(), 4 + 5 * kJointCount + kPadCount + kTrunkAxisCount);
+  const StandardColumnIds ids = StandardColumnIds::resolve(schema);
+  std::set<std::size_t> found;
+  for (const StandardColumnInfo& group : kStandardColumns) {
+    ASSERT_EQ(ids.of(group.value).size(), span_size(group.span)) << group.name;
+    for (const auto& id : ids.of(group.value)) {
+      ASSERT_TRUE(id.has_value()) << group.name;
+      EXPECT_EQ(schema.columns()[*id].type, group.type);
+      EXPECT_EQ(schema.columns()[*id].unit, group.unit);
+      found.insert(*id);
+    }
+  }
+  EXPECT_EQ(found.size(), schema.size()) << "every column belongs to one group";
+  // The stored order, joint by joint (files written before the table read the same).
+  EXPECT_EQ(schema.columns()[4].name, "ref_theta11_deg");
+  EXPECT_EQ(schema.columns()[5].name, "ref_vel_theta11_deg_s");
+  EXPECT_EQ(schema.columns()[9].name, "ref_theta12_deg");
+  EXPECT_EQ(*ids.pad_N[2], schema.find("pad3_N"));
+  EXPECT_EQ(*ids.trunk_deg[1], schema.find("trunk_side_flexion_deg"));
+}
 
 TEST_F(ReportKeys, EveryReportHasExactlyTheDeclaredKeys) {
   ASSERT_EQ(run_status_, exit_status(Outcome::stopped));
