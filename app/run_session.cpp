@@ -98,8 +98,7 @@ int run_simulated_session(const RunOptions& options, const Context& context) {
     if (options.full_report) {
       out << sessions::report_text(session, metrics);
     } else {
-      out << fmt::format("{} after {:.2f} s", engine::outcome_name(result.outcome),
-                         result.duration_s);
+      out << fmt::format("{} after {:.2f} s", outcome_name(result.outcome), result.duration_s);
       if (result.outcome == engine::LoopOutcome::safety_stop ||
           result.outcome == engine::LoopOutcome::fault ||
           result.outcome == engine::LoopOutcome::link_lost)
@@ -260,7 +259,7 @@ int run_device_session(const RunOptions& options, const Context& context) {
     err << "dorsa: cannot read back the session: " << s.error << '\n';
   } else {
     const sessions::Metrics metrics = sessions::compute_metrics(session.telemetry());
-    out << fmt::format("{} after {:.2f} s", engine::outcome_name(result.outcome),
+    out << fmt::format("{} after {:.2f} s", outcome_name(result.outcome),
                        result.duration_s);
     if (result.outcome == engine::LoopOutcome::safety_stop ||
         result.outcome == engine::LoopOutcome::fault ||

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <ostream>
+#include <string>
 #include <string_view>
 
 #include "dsl/plan/joints.hpp"
@@ -42,6 +43,9 @@ class FaultDetail {
   FaultDetail() = default;
   /// Implicit, as from a string: `health.detail = fmt::format(...)` keeps working.
   FaultDetail(std::string_view text) { assign(text); }  // NOLINT(google-explicit-constructor)
+  /// From a std::string too (a plant keeps its last error as one): one conversion, not two.
+  FaultDetail(const std::string& text) { assign(text); }  // NOLINT(google-explicit-constructor)
+  FaultDetail(const char* text) : FaultDetail(std::string_view(text)) {}  // NOLINT
   FaultDetail& operator=(std::string_view text) {
     assign(text);
     return *this;
