@@ -4,14 +4,14 @@
 
 #include "app/exit_codes.hpp"
 #include "dsl/language_limits.hpp"
-#include "dsl/text_file.hpp"
+#include "dsl/text/text_file.hpp"
 #include "sessions/session_paths.hpp"
 
 namespace dorsa::app {
 
 std::optional<std::string> read_or_complain(const std::string& path, std::size_t max_bytes,
                                             std::ostream& err) {
-  dsl::TextFile file = dsl::read_text_file(path, max_bytes);
+  TextFile file = read_text_file(path, max_bytes);
   if (!file.text) err << "dorsa: cannot read '" << path << "': " << file.error << '\n';
   return std::move(file.text);
 }

@@ -1,6 +1,6 @@
 #include "dsl/suggest.hpp"
 
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 #include "dsl/source_text.hpp"
 
 namespace dorsa::dsl {

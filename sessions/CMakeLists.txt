@@ -18,5 +18,5 @@ add_library(dorsa_sessions STATIC
 )
 target_include_directories(dorsa_sessions PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_sessions
-  PUBLIC dorsa_plan nlohmann_json::nlohmann_json Boost::headers
+  PUBLIC dorsa_plan dorsa_text nlohmann_json::nlohmann_json Boost::headers
   PRIVATE fmt::fmt Threads::Threads OpenSSL::Crypto dorsa_warnings)

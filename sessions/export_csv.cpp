@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 #include "sessions/metrics.hpp"
 
 namespace dorsa::sessions {

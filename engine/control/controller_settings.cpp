@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 
 namespace dorsa::engine {
 namespace {

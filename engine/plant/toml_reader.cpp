@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 
 namespace dorsa::engine {
 

@@ -1,6 +1,6 @@
-// The "did you mean" every reader shares (dsl/plan/closest_word.hpp) and the script's UTF-8 form
+// The "did you mean" every reader shares (dsl/text/closest_word.hpp) and the script's UTF-8 form
 // of it (dsl/suggest.hpp).
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 
 #include <array>
 #include <string_view>

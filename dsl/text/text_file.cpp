@@ -1,4 +1,4 @@
-#include "dsl/text_file.hpp"
+#include "dsl/text/text_file.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -8,7 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-namespace dorsa::dsl {
+namespace dorsa {
 namespace {
 
 std::string size_words(std::size_t bytes) {
@@ -57,4 +57,4 @@ TextFile read_text_file(const std::filesystem::path& path, std::size_t max_bytes
   return file;
 }
 
-}  // namespace dorsa::dsl
+}  // namespace dorsa

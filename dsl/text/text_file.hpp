@@ -1,5 +1,5 @@
-// Reading a script or profile from disk, bounded: a directory, a device that never ends or a
-// file of gigabytes is refused with the reason, never read into memory.
+// Reading a script, profile or settings file from disk, bounded: a directory, a device that never
+// ends or a file of gigabytes is refused with the reason, never read into memory.
 #pragma once
 
 #include <cstddef>
@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-namespace dorsa::dsl {
+namespace dorsa {
 
 struct TextFile {
   std::optional<std::string> text;  ///< the bytes, if they could be read
@@ -17,4 +17,4 @@ struct TextFile {
 /// Reads at most max_bytes; a larger file gives an error that says so.
 TextFile read_text_file(const std::filesystem::path& path, std::size_t max_bytes);
 
-}  // namespace dorsa::dsl
+}  // namespace dorsa

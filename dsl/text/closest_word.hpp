@@ -1,6 +1,7 @@
 // "did you mean `flexion`?": the closest known word to an unknown one, for every reader's
-// diagnostics (scripts, profiles, maps, settings, logs). Header-only, beside Diagnostic, so that
-// the engine's readers share it without depending on dorsa_dsl.
+// diagnostics (scripts, profiles, maps, settings, logs). Header-only, in dorsa_text (dsl/text/,
+// plain-text helpers with no dependency), so that every library's readers share it without
+// depending on dorsa_dsl.
 //
 // Written here rather than taken from a library: Boost's string algorithms have no edit
 // distance, and the names compared are a few dozen short words, so a distance table on the
