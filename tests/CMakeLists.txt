@@ -23,7 +23,7 @@ function(dorsa_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(part dsl trajectory control plant safety loop device sessions app console)
+foreach(part settings dsl trajectory control plant safety loop device sessions app console)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

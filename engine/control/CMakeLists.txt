@@ -12,5 +12,5 @@ add_library(dorsa_engine_control STATIC
 )
 target_include_directories(dorsa_engine_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_control
-  PUBLIC dorsa_engine_model dorsa_plan
+  PUBLIC dorsa_engine_model dorsa_plan dorsa_settings
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt dorsa_warnings)

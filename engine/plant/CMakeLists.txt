@@ -18,7 +18,7 @@ add_library(dorsa_engine_plant STATIC
 )
 target_include_directories(dorsa_engine_plant PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_plant
-  PUBLIC dorsa_engine_model dorsa_engine_trajectory dorsa_plan mujoco::mujoco
+  PUBLIC dorsa_engine_model dorsa_engine_trajectory dorsa_plan dorsa_settings mujoco::mujoco
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt dorsa_warnings)
 
 # The tool that fits the kinematic map's first-order arm rows (docs/plant.md, "Kinematic map").

@@ -4,5 +4,5 @@ add_library(dorsa_engine_safety STATIC
 )
 target_include_directories(dorsa_engine_safety PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_safety
-  PUBLIC dorsa_engine_model dorsa_plan
+  PUBLIC dorsa_engine_model dorsa_plan dorsa_settings
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus dorsa_warnings)

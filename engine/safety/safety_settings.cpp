@@ -1,104 +1,66 @@
 #include "engine/safety/safety_settings.hpp"
 
-#include <algorithm>
-#include <fstream>
-#include <sstream>
 #include <string>
-#include <tuple>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
+
+#include "dsl/settings/settings_file.hpp"
 
 namespace dorsa::engine {
 namespace {
 
-Diagnostic at(const toml::source_region& where, std::string_view path, std::string message) {
-  Diagnostic d;
-  d.path = std::string(path);
-  d.line = static_cast<std::uint32_t>(where.begin.line);
-  d.column = static_cast<std::uint32_t>(where.begin.column);
-  d.message = std::move(message);
-  return d;
+using settings::Range;
+
+Result<SafetySettings> read(settings::SettingsFile file) {
+  SafetySettings s;
+  if (file.parsed()) {
+    // Every threshold optional: the defaults of SafetySettings stand for an absent one.
+    file.read(
+        file.root(), "",
+        {settings::table(
+            "safety",
+            {settings::real("max_tracking_error_deg", s.max_tracking_error_deg,
+                            Range::closed(0.1, 45.0), "deg")
+                 .optional(),
+             settings::real("force_hold_fraction", s.force_hold_fraction, Range::closed(0.1, 1.0))
+                 .optional(),
+             settings::real("force_resume_fraction", s.force_resume_fraction,
+                            Range::closed(0.05, 1.0))
+                 .optional(),
+             settings::real("force_stop_fraction", s.force_stop_fraction, Range::closed(1.0, 2.0))
+                 .optional(),
+             settings::real("max_force_hold_s", s.max_force_hold_s, Range::closed(0.0, 120.0), "s")
+                 .optional(),
+             settings::real("joint_limit_margin_deg", s.joint_limit_margin_deg,
+                            Range::closed(0.0, 10.0), "deg")
+                 .optional(),
+             settings::integer("max_stale_frames", s.max_stale_frames, Range::closed(1, 100),
+                               "ticks")
+                 .optional()})});
+    if (file.ok() && s.force_resume_fraction >= s.force_hold_fraction) {
+      if (const toml::node* resume = file.root().at_path("safety.force_resume_fraction").node())
+        file.error(*resume, fmt::format("`force_resume_fraction` in [safety] = {} must be below "
+                                        "`force_hold_fraction` = {}: a hold needs hysteresis",
+                                        s.force_resume_fraction, s.force_hold_fraction));
+      else
+        file.error_about_file(
+            fmt::format("`force_hold_fraction` in [safety] = {} must be above the default "
+                        "`force_resume_fraction` = {}: a hold needs hysteresis; set both",
+                        s.force_hold_fraction, s.force_resume_fraction));
+    }
+  }
+  if (!file.ok()) return Result<SafetySettings>::failure(file.take_diagnostics());
+  return Result<SafetySettings>::success(s, file.take_diagnostics());
 }
 
 }  // namespace
 
 Result<SafetySettings> parse_safety_settings(std::string_view toml_text, std::string_view path) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, path);
-  } catch (const toml::parse_error& error) {
-    return Result<SafetySettings>::failure(
-        {at(error.source(), path, std::string(error.description()))});
-  }
-  Diagnostics errors;
-  SafetySettings s;
-  const toml::table* table = root["safety"].as_table();
-  if (table == nullptr) {
-    Diagnostic d;
-    d.path = std::string(path);
-    d.message = "missing [safety] table";
-    return Result<SafetySettings>::failure({d});
-  }
-  struct Field {
-    std::string_view key;
-    double* value;
-    double min, max;
-  };
-  double stale = s.max_stale_frames;
-  const Field fields[] = {
-      {"max_tracking_error_deg", &s.max_tracking_error_deg, 0.1, 45.0},
-      {"force_hold_fraction", &s.force_hold_fraction, 0.1, 1.0},
-      {"force_resume_fraction", &s.force_resume_fraction, 0.05, 1.0},
-      {"force_stop_fraction", &s.force_stop_fraction, 1.0, 2.0},
-      {"max_force_hold_s", &s.max_force_hold_s, 0.0, 120.0},
-      {"joint_limit_margin_deg", &s.joint_limit_margin_deg, 0.0, 10.0},
-      {"max_stale_frames", &stale, 1.0, 100.0},
-  };
-  for (const auto& [key, node] : *table) {
-    const Field* field = nullptr;
-    for (const Field& f : fields)
-      if (f.key == key.str()) field = &f;
-    if (field == nullptr) {
-      errors.push_back(at(key.source(), path, fmt::format("unknown setting '{}'", key.str())));
-      continue;
-    }
-    const std::optional<double> v = node.value<double>();
-    if (!v) {
-      errors.push_back(at(node.source(), path, fmt::format("'{}' must be a number", key.str())));
-    } else if (*v < field->min || *v > field->max) {
-      errors.push_back(
-          at(node.source(), path,
-             fmt::format("'{}' is {}, outside [{}, {}]", key.str(), *v, field->min, field->max)));
-    } else {
-      *field->value = *v;
-    }
-  }
-  if (s.force_resume_fraction >= s.force_hold_fraction)
-    errors.push_back(at(table->source(), path,
-                        "force_resume_fraction must be below force_hold_fraction (hysteresis)"));
-  s.max_stale_frames = static_cast<std::uint32_t>(stale);
-  if (!errors.empty()) {
-    // toml::table is ordered by key, not by position: report in file order.
-    std::stable_sort(errors.begin(), errors.end(), [](const Diagnostic& a, const Diagnostic& b) {
-      return std::tie(a.line, a.column) < std::tie(b.line, b.column);
-    });
-    return Result<SafetySettings>::failure(std::move(errors));
-  }
-  return Result<SafetySettings>::success(s);
+  return read(settings::SettingsFile::parse(toml_text, path));
 }
 
 Result<SafetySettings> load_safety_settings(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream text;
-  if (in) text << in.rdbuf();
-  if (!in) {
-    Diagnostic d;
-    d.path = file.string();
-    d.message = "cannot read the safety settings";
-    return Result<SafetySettings>::failure({d});
-  }
-  return parse_safety_settings(text.str(), file.string());
+  return read(settings::SettingsFile::read(file));
 }
 
 }  // namespace dorsa::engine

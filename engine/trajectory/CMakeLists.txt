@@ -10,5 +10,5 @@ add_library(dorsa_engine_trajectory STATIC
 )
 target_include_directories(dorsa_engine_trajectory PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_trajectory
-  PUBLIC dorsa_plan
+  PUBLIC dorsa_plan dorsa_settings
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt dorsa_warnings)

@@ -26,12 +26,25 @@ TEST(SafetySettings, UnknownKeysWrongTypesAndRangesAreDiagnostics) {
   ASSERT_FALSE(r.ok());
   ASSERT_EQ(r.diagnostics.size(), 3u);
   EXPECT_EQ(r.diagnostics[0].line, 2u);
-  EXPECT_NE(r.diagnostics[0].message.find("unknown setting 'max_tracking_eror_deg'"),
-            std::string::npos);
+  EXPECT_EQ(r.diagnostics[0].message,
+            "unknown key `max_tracking_eror_deg` in [safety]; did you mean "
+            "`max_tracking_error_deg`?");
   EXPECT_EQ(r.diagnostics[1].line, 3u);
   EXPECT_NE(r.diagnostics[1].message.find("must be a number"), std::string::npos);
   EXPECT_EQ(r.diagnostics[2].line, 4u);
   EXPECT_NE(r.diagnostics[2].message.find("outside"), std::string::npos);
+}
+
+TEST(SafetySettings, StaleFramesAreAnIntegerNeverTruncated) {
+  const Result<SafetySettings> fraction =
+      parse_safety_settings("[safety]\nmax_stale_frames = 2.5\n", "s.toml");
+  ASSERT_FALSE(fraction.ok());
+  EXPECT_EQ(fraction.diagnostics.at(0).message,
+            "`max_stale_frames` in [safety] must be an integer (ticks), not 2.5");
+  const Result<SafetySettings> whole =
+      parse_safety_settings("[safety]\nmax_stale_frames = 7\n", "s.toml");
+  ASSERT_TRUE(whole.ok());
+  EXPECT_EQ(whole.value->max_stale_frames, 7u);
 }
 
 TEST(SafetySettings, TomlSyntaxErrorsCarryTheirPosition) {
