@@ -58,9 +58,29 @@ std::string with_unit(double v, std::string_view unit) {
   return unit.empty() ? number_text(v) : fmt::format("{} {}", number_text(v), unit);
 }
 
+/// The name of table `key` inside `parent`: "potentiometer.turns", or "`deg_per_deg` of
+/// [[joint]] `alpha1`" inside an element of an array of tables (which has no dotted name).
 std::string dotted(std::string_view parent, std::string_view key) {
-  if (parent.empty() || parent.starts_with("[")) return std::string(key);
+  if (parent.empty()) return std::string(key);
+  if (parent.starts_with("[") || parent.starts_with("`"))
+    return fmt::format("`{}` of {}", key, parent);
   return fmt::format("{}.{}", parent, key);
+}
+
+/// How messages name table `key` of `parent`: "[potentiometer.turns]", or "`deg_per_deg` of
+/// [[joint]] `alpha1`".
+std::string table_title(std::string_view parent, std::string_view key) {
+  const std::string name = dotted(parent, key);
+  return name.starts_with("`") ? name : fmt::format("[{}]", name);
+}
+
+/// "`k` in [t] = 2 s is outside [0, 1] s: why", or for inf and nan "must be a finite number".
+std::string range_message(std::string_view key, std::string_view in_table, double v,
+                          const Field& f) {
+  if (!std::isfinite(v))
+    return fmt::format("`{}`{} must be a finite number, not {}", key, in_table, number_text(v));
+  return fmt::format("`{}`{} = {} is outside {}{}{}", key, in_table, with_unit(v, f.unit),
+                     f.range.text(f.unit), f.why.empty() ? "" : ": ", f.why);
 }
 
 /// The dotted name of the sub-table of `fields` that declares `key` ("" when none does): a key
@@ -138,6 +158,16 @@ Field real(std::string_view key, double& out, Range range, std::string_view unit
   return f;
 }
 
+Field real(std::string_view key, std::optional<double>& out, Range range, std::string_view unit) {
+  Field f;
+  f.key = key;
+  f.kind = Kind::real;
+  f.range = range;
+  f.unit = unit;
+  f.set_real = [&out](double v) { out = v; };
+  return f;
+}
+
 Field boolean(std::string_view key, bool& out) {
   Field f;
   f.key = key;
@@ -181,9 +211,10 @@ Field table(std::string_view key, Fields fields) {
   return f;
 }
 
-Field per_name(std::string_view key, std::span<const std::string_view> names, bool all,
-               std::span<double> out, Range range, std::string_view unit) {
+Field per_name(std::string_view key, std::span<const std::string_view> names, std::string_view noun,
+               bool all, std::span<double> out, Range range, std::string_view unit) {
   Field f;
+  f.noun = noun;
   f.key = key;
   f.kind = Kind::per_name;
   f.words.assign(names.begin(), names.end());
@@ -234,9 +265,15 @@ SettingsFile SettingsFile::parse(std::string_view text, std::string_view path,
   return out;
 }
 
+std::size_t SettingsFile::error_count() const {
+  return static_cast<std::size_t>(
+      std::count_if(diagnostics_.begin(), diagnostics_.end(),
+                    [](const Diagnostic& d) { return d.severity == Severity::error; }));
+}
+
 std::string SettingsFile::in(std::string_view name) {
   if (name.empty()) return {};
-  if (name.starts_with("[")) return fmt::format(" in {}", name);
+  if (name.starts_with("[") || name.starts_with("`")) return fmt::format(" in {}", name);
   return fmt::format(" in [{}]", name);
 }
 
@@ -286,7 +323,7 @@ void SettingsFile::unknown(const toml::source_region& where, std::string_view no
 }
 
 void SettingsFile::read(const toml::table& table, std::string_view name,
-                        std::span<const Field> fields) {
+                        std::span<const Field> fields, std::string_view unknown_hint) {
   std::vector<std::string_view> keys;
   keys.reserve(fields.size());
   for (const Field& f : fields)
@@ -303,11 +340,14 @@ void SettingsFile::read(const toml::table& table, std::string_view name,
         const std::optional<std::string_view> best =
             closest_name(k, tables.empty() ? keys : tables);
         error(node.source(),
-              fmt::format("unknown table [{}]{}", dotted(name, k),
-                          best ? fmt::format("; did you mean [{}]?", dotted(name, *best)) : ""));
+              fmt::format("unknown table {}{}", table_title(name, k),
+                          best ? fmt::format("; did you mean {}?", table_title(name, *best)) : ""));
       } else if (const std::string home = table_declaring(fields, k, name); !home.empty()) {
-        error(key.source(),
-              fmt::format("unknown key `{}`{}: it belongs in [{}]", k, in(name), home));
+        error(key.source(), fmt::format("unknown key `{}`{}: it belongs in {}", k, in(name),
+                                        home.starts_with("`") ? home : fmt::format("[{}]", home)));
+      } else if (!unknown_hint.empty()) {
+        error(key.source(), fmt::format("unknown key `{}`{} ({}){}", k, in(name), unknown_hint,
+                                        did_you_mean(k, keys)));
       } else {
         unknown(key.source(), "key", k, name, keys);
       }
@@ -319,10 +359,18 @@ void SettingsFile::read(const toml::table& table, std::string_view name,
   for (const Field& f : fields) {
     if (!f.required || table.get(f.key) != nullptr) continue;
     const bool is_table = f.kind == Kind::table || f.kind == Kind::per_name;
-    const std::string message =
-        is_table                 ? fmt::format("missing table [{}]", dotted(name, f.key))
-        : f.kind == Kind::custom ? fmt::format("missing `{}`{}", f.key, in(name))
-                                 : fmt::format("missing `{}`{} ({})", f.key, in(name), expected(f));
+    const bool numeric = f.kind == Kind::real || f.kind == Kind::integer || f.kind == Kind::reals;
+    // A range's reason does not explain an absence; what a string or a structure is for does.
+    const std::string why = !numeric && !f.why.empty() ? std::string(f.why) : std::string{};
+    std::string message;
+    if (is_table)
+      message = fmt::format("missing table {}", table_title(name, f.key));
+    else if (f.kind == Kind::custom)
+      message = fmt::format("missing `{}`{}{}", f.key, in(name),
+                            why.empty() ? std::string{} : fmt::format(" ({})", why));
+    else
+      message = fmt::format("missing `{}`{} ({}{})", f.key, in(name), expected(f),
+                            why.empty() ? std::string{} : ": " + why);
     // At the table's header, or about the whole file for the root.
     if (&table == &root_ || table.source().begin.line == 0)
       error_about_file(message);
@@ -340,8 +388,7 @@ void SettingsFile::read_value(const toml::node& node, const toml::key& key,
           fmt::format("`{}`{} must be {}, not {}", k, in_table, expected(f), type_name(node)));
   };
   const auto out_of_range = [&](double v, const toml::node& at) {
-    error(at, fmt::format("`{}`{} = {} is outside {}{}{}", k, in_table, with_unit(v, f.unit),
-                          f.range.text(f.unit), f.why.empty() ? "" : ": ", f.why));
+    error(at, range_message(k, in_table, v, f));
   };
   switch (f.kind) {
     case Kind::real: {
@@ -422,7 +469,7 @@ void SettingsFile::read_value(const toml::node& node, const toml::key& key,
     }
     case Kind::table:
       if (!node.is_table()) return wrong_type();
-      read(*node.as_table(), dotted(table_name, k), f.fields);
+      if (!f.read_before) read(*node.as_table(), dotted(table_name, k), f.fields);
       return;
     case Kind::per_name: {
       if (!node.is_table()) return wrong_type();
@@ -432,7 +479,7 @@ void SettingsFile::read_value(const toml::node& node, const toml::key& key,
       for (auto&& [item_key, item] : t) {
         const auto it = std::find(f.words.begin(), f.words.end(), item_key.str());
         if (it == f.words.end()) {
-          unknown(item_key.source(), "name", item_key.str(), name, f.words);
+          unknown(item_key.source(), f.noun, item_key.str(), name, f.words);
           continue;
         }
         const auto index = static_cast<std::size_t>(it - f.words.begin());
@@ -446,9 +493,7 @@ void SettingsFile::read_value(const toml::node& node, const toml::key& key,
         }
         const double v = *item.value<double>();
         if (!f.range.contains(v)) {
-          error(item, fmt::format("`{}`{} = {} is outside {}{}{}", item_key.str(), in(name),
-                                  with_unit(v, f.unit), f.range.text(f.unit),
-                                  f.why.empty() ? "" : ": ", f.why));
+          error(item, range_message(item_key.str(), in(name), v, f));
           continue;
         }
         f.set_named(index, v);

@@ -89,6 +89,8 @@ struct Field {
   bool all_names = false;               ///< per_name: every name must be there
   std::vector<Field> fields;            ///< table: its fields
   bool* present = nullptr;              ///< set to true when the key is in the file
+  std::string_view noun = "name";       ///< per_name: what the names are ("joint")
+  bool read_before = false;             ///< table: read on its own first; here only declared
 
   std::function<void(double)> set_real;
   std::function<void(std::int64_t)> set_integer;
@@ -111,6 +113,13 @@ struct Field {
     f.why = reason;
     return f;
   }
+  /// A table the caller read before the rest (its values decide another's range): declared
+  /// here so that it is known, required and type-checked, but not read twice.
+  [[nodiscard]] Field already_read() const {
+    Field f = *this;
+    f.read_before = true;
+    return f;
+  }
   [[nodiscard]] Field seen(bool& flag) const {
     Field f = *this;
     f.present = &flag;
@@ -121,14 +130,18 @@ struct Field {
 using Fields = std::vector<Field>;
 
 Field real(std::string_view key, double& out, Range range, std::string_view unit = {});
+/// A number that stays unset when the file does not give it.
+Field real(std::string_view key, std::optional<double>& out, Range range,
+           std::string_view unit = {});
 Field boolean(std::string_view key, bool& out);
 Field string(std::string_view key, std::string& out);
 Field strings(std::string_view key, std::vector<std::string>& out);
 Field reals(std::string_view key, std::span<double> out, Range range, std::string_view unit = {});
 Field table(std::string_view key, Fields fields);
-/// A table of name = number for the names given (e.g. kJointNames); `all` requires every one.
-Field per_name(std::string_view key, std::span<const std::string_view> names, bool all,
-               std::span<double> out, Range range, std::string_view unit = {});
+/// A table of name = number for the names given (e.g. kJointNames, noun "joint"); `all`
+/// requires every one.
+Field per_name(std::string_view key, std::span<const std::string_view> names, std::string_view noun,
+               bool all, std::span<double> out, Range range, std::string_view unit = {});
 Field custom(std::string_view key, std::function<void(const toml::node&, const toml::key&)> read);
 
 template <class I>
@@ -172,6 +185,8 @@ class SettingsFile {
                                           std::size_t max_bytes = kMaxSettingsBytes);
 
   [[nodiscard]] bool ok() const { return !has_errors(diagnostics_); }
+  /// Errors so far: compare before and after reading a part to know whether that part is sound.
+  [[nodiscard]] std::size_t error_count() const;
   /// False when the file could not be read or is not TOML: there is nothing to read then.
   [[nodiscard]] bool parsed() const { return parsed_; }
   [[nodiscard]] const toml::table& root() const { return root_; }
@@ -182,7 +197,10 @@ class SettingsFile {
   /// declares), missing required ones, wrong types and values out of range are errors. `name`
   /// is the table's dotted name ("" for the root, "sampling", "potentiometer.turns") or, for an
   /// element of an array of tables, how to point at it ("[[group]] `column`").
-  void read(const toml::table& table, std::string_view name, std::span<const Field> fields);
+  /// `unknown_hint`, when given, explains every unknown key's message ("unknown key `x` in
+  /// [joints.alpha1] (groups and joints override only the gains: …); did you mean …").
+  void read(const toml::table& table, std::string_view name, std::span<const Field> fields,
+            std::string_view unknown_hint = {});
   void read(const toml::table& table, std::string_view name, std::initializer_list<Field> fields) {
     read(table, name, std::span<const Field>(fields.begin(), fields.size()));
   }

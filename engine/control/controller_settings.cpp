@@ -2,283 +2,121 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <optional>
 #include <span>
-#include <sstream>
 #include <utility>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
+#include "dsl/settings/settings_file.hpp"
 #include "dsl/text/closest_word.hpp"
 
 namespace dorsa::engine {
 namespace {
 
 using Settings = JointControlSettings;
-
-std::string listing(std::span<const std::string_view> words) {
-  std::string out;
-  for (const std::string_view w : words)
-    out += fmt::format("{}`{}`", out.empty() ? "" : ", ", w);
-  return out;
-}
+using settings::Range;
 
 // The gains that groups and joints may override, where they live in the file and their range.
 struct GainKey {
   std::string_view key;
   std::string_view section;
   double Settings::*member;
-  double min;
-  bool min_excluded;
-  double max;
-  bool max_excluded;
+  Range range;
 };
 
 enum Gain : std::size_t { kR1, kR2, kKp, kKd, kKi, kIntegralLimit, kL, kCutoff, kGainCount };
 
 constexpr std::array<GainKey, kGainCount> kGains{{
-    {"r1_duty", "feedback", &Settings::r1_duty, 0.0, false, 1.0, true},
-    {"r2_duty", "feedback", &Settings::r2_duty, 0.0, false, 1.0, true},
-    {"kp_per_s", "feedback", &Settings::kp_per_s, 0.0, false, 1e4, false},
-    {"kd", "feedback", &Settings::kd, 0.0, false, 1e3, false},
-    {"ki_per_s2", "feedback", &Settings::ki_per_s2, 0.0, false, 1e6, false},
-    {"integral_limit_duty", "feedback", &Settings::integral_limit_duty, 0.0, false, 1.0, false},
-    {"L_duty", "differentiator", &Settings::lipschitz_duty, 0.0, true, 100.0, false},
-    {"cutoff_Hz", "differentiator", &Settings::derivative_cutoff_Hz, 0.0, true, 1e4, false},
+    {"r1_duty", "feedback", &Settings::r1_duty, Range::below(0.0, 1.0)},
+    {"r2_duty", "feedback", &Settings::r2_duty, Range::below(0.0, 1.0)},
+    {"kp_per_s", "feedback", &Settings::kp_per_s, Range::closed(0.0, 1e4)},
+    {"kd", "feedback", &Settings::kd, Range::closed(0.0, 1e3)},
+    {"ki_per_s2", "feedback", &Settings::ki_per_s2, Range::closed(0.0, 1e6)},
+    {"integral_limit_duty", "feedback", &Settings::integral_limit_duty, Range::closed(0.0, 1.0)},
+    {"L_duty", "differentiator", &Settings::lipschitz_duty, Range::above(0.0, 100.0)},
+    {"cutoff_Hz", "differentiator", &Settings::derivative_cutoff_Hz, Range::above(0.0, 1e4)},
 }};
 
-constexpr std::array<std::string_view, 6> kTopKeys{"description",    "feedback", "model",
-                                                   "differentiator", "groups",   "joints"};
-constexpr std::array<std::string_view, 8> kFeedbackKeys{
-    "twisting", "error", "r1_duty",   "r2_duty",
-    "kp_per_s", "kd",    "ki_per_s2", "integral_limit_duty"};
-constexpr std::array<std::string_view, 3> kModelKeys{"model_terms", "reference_feedforward",
-                                                     "patient_compensation"};
-constexpr std::array<std::string_view, 5> kDifferentiatorKeys{"kind", "scheme", "known_input",
-                                                              "L_duty", "cutoff_Hz"};
 constexpr std::array<std::string_view, 2> kGroupNames{"column", "arms"};
 constexpr std::array<std::string_view, kGainCount> kGainNames{
     kGains[0].key, kGains[1].key, kGains[2].key, kGains[3].key,
     kGains[4].key, kGains[5].key, kGains[6].key, kGains[7].key};
 
-template <class E>
-struct Choice {
-  std::string_view word;
-  E value;
-};
-constexpr std::array<Choice<Discretization>, 2> kSchemes{
+constexpr std::array<settings::Choice<Discretization>, 2> kSchemes{
     {{"explicit", Discretization::explicit_euler}, {"implicit", Discretization::implicit_euler}}};
-constexpr std::array<Choice<ErrorSignal>, 2> kErrorSignals{
+constexpr std::array<settings::Choice<ErrorSignal>, 2> kErrorSignals{
     {{"measured", ErrorSignal::measured}, {"estimated", ErrorSignal::estimated}}};
-constexpr std::array<Choice<RateEstimator>, 2> kEstimators{
+constexpr std::array<settings::Choice<RateEstimator>, 2> kEstimators{
     {{"super-twisting", RateEstimator::super_twisting},
      {"filtered-difference", RateEstimator::filtered_difference}}};
 
-/// Where a value came from: its position and the table that set it ("[feedback]", …).
+/// Where a value came from: its key's position and the table that set it (" in [groups.arms]"
+/// for an override, "" for the base value).
 struct Where {
-  std::uint32_t line = 0;
-  std::uint32_t column = 0;
-  std::uint32_t length = 1;
+  toml::source_region key;
   std::string table;
 };
 
-std::string_view type_name(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a number";
-    case toml::node_type::boolean:
-      return "a boolean";
-    case toml::node_type::date:
-    case toml::node_type::time:
-    case toml::node_type::date_time:
-      return "a date or time";
-    case toml::node_type::none:
-      break;
-  }
-  return "nothing";
+/// The position of `key` in `table` (toml++ keeps it on the key, not in the table's lookup).
+toml::source_region key_region(const toml::table& table, std::string_view key) {
+  for (auto&& [k, node] : table)
+    if (k.str() == key) return k.source();
+  return table.source();
 }
 
-std::uint32_t extent(const toml::source_region& r) {
-  return r.begin.line == r.end.line && r.end.column > r.begin.column
-             ? static_cast<std::uint32_t>(r.end.column - r.begin.column)
-             : 1;
-}
+using Overrides = std::array<std::optional<std::pair<double, Where>>, kGainCount>;
 
 class Parser {
  public:
-  explicit Parser(std::string_view path) : path_(path) {}
+  explicit Parser(settings::SettingsFile& file) : f_(file) {}
 
-  Result<ControllerSettings> run(std::string_view text, std::string_view name);
+  Result<ControllerSettings> run(std::string_view name);
 
  private:
-  void report(Severity severity, std::uint32_t line, std::uint32_t column, std::uint32_t length,
-              std::string message) {
-    for (const Diagnostic& d : diagnostics_)
-      if (d.line == line && d.column == column && d.message == message) return;  // once
-    Diagnostic d;
-    d.severity = severity;
-    d.path = path_;
-    d.line = line;
-    d.column = column;
-    d.length = length;
-    d.message = std::move(message);
-    diagnostics_.push_back(std::move(d));
-  }
-  void error(const toml::source_region& r, std::string message) {
-    report(Severity::error, r.begin.line, r.begin.column, extent(r), std::move(message));
-  }
   void error(const Where& w, std::string message) {
-    report(Severity::error, w.line, w.column, w.length, std::move(message));
+    toml::source_region r = w.key;
+    f_.error(r, std::move(message));
   }
-  void warning(const toml::source_region& r, std::string message) {
-    report(Severity::warning, r.begin.line, r.begin.column, extent(r), std::move(message));
+  /// A gain as a field: range checked; its value and where it is go to `out`.
+  settings::Field gain(Gain g, const toml::table& table, std::string_view where,
+                       std::optional<std::pair<double, Where>>& out) {
+    double scratch = 0.0;
+    settings::Field field = settings::real(kGains[g].key, scratch, kGains[g].range);
+    field.set_real = [&out, &table, g,
+                      where = std::string(settings::SettingsFile::in(where))](double v) {
+      out = std::pair{v, Where{key_region(table, kGains[g].key), where}};
+    };
+    return field;
   }
-  /// About a table: at its header, or about the file when the table is the root.
-  void error_in(const toml::table& table, std::string message) {
-    if (&table == root_ || table.source().begin.line == 0)
-      report(Severity::error, 0, 0, 1, std::move(message));
-    else
-      error(table.source(), std::move(message));
+  /// A key that the differentiator's kind does not use: a warning, never an error.
+  settings::Field ignored(std::string_view key, std::string_view why) {
+    return settings::custom(key,
+                            [this, key, why](const toml::node&, const toml::key& k) {
+                              f_.warning(k.source(), fmt::format("`{}` is ignored: {}", key, why));
+                            })
+        .optional();
   }
-
-  void allow_only(const toml::table& table, std::span<const std::string_view> allowed,
-                  std::string_view where);
-  const toml::table* table(const toml::table& parent, std::string_view key, bool required);
-  std::optional<bool> boolean(const toml::table& table, std::string_view key,
-                              std::string_view where);
-  template <class E, std::size_t N>
-  std::optional<E> choice(const toml::table& table, std::string_view key, std::string_view where,
-                          const std::array<Choice<E>, N>& choices, bool required);
-  /// A gain's value (type and range checked) and where it is, or nothing after an error.
-  std::optional<std::pair<double, Where>> gain(const toml::node& node, const toml::key& key,
-                                               const GainKey& spec, std::string_view where);
-  void read_overrides(const toml::table& table, std::string_view where,
-                      std::array<std::optional<std::pair<double, Where>>, kGainCount>& out);
+  void read_overrides(const toml::table& table, std::string_view where, Overrides& out);
   void check_joint(const Settings& s, const std::array<Where, kGainCount>& where);
 
-  std::string path_;
-  Diagnostics diagnostics_;
-  const toml::table* root_ = nullptr;
+  settings::SettingsFile& f_;
   RateEstimator estimator_ = RateEstimator::super_twisting;
 };
 
-void Parser::allow_only(const toml::table& table, std::span<const std::string_view> allowed,
-                        std::string_view where) {
-  for (auto&& [key, node] : table) {
-    if (std::find(allowed.begin(), allowed.end(), key.str()) != allowed.end()) continue;
-    error(key.source(),
-          fmt::format("unknown key `{}`{}{}", key.str(), where, did_you_mean(key.str(), allowed)));
-  }
-}
-
-const toml::table* Parser::table(const toml::table& parent, std::string_view key, bool required) {
-  const toml::node* node = parent.get(key);
-  if (node == nullptr) {
-    if (required) error_in(parent, fmt::format("missing table [{}]", key));
-    return nullptr;
-  }
-  if (!node->is_table()) {
-    error(node->source(), fmt::format("`{}` must be a table ([{}])", key, key));
-    return nullptr;
-  }
-  return node->as_table();
-}
-
-std::optional<bool> Parser::boolean(const toml::table& table, std::string_view key,
-                                    std::string_view where) {
-  const toml::node* node = table.get(key);
-  if (node == nullptr) {
-    error_in(table, fmt::format("missing `{}`{} (true or false)", key, where));
-    return std::nullopt;
-  }
-  if (!node->is_boolean()) {
-    error(node->source(),
-          fmt::format("`{}`{} must be true or false, not {}", key, where, type_name(*node)));
-    return std::nullopt;
-  }
-  return node->as_boolean()->get();
-}
-
-template <class E, std::size_t N>
-std::optional<E> Parser::choice(const toml::table& table, std::string_view key,
-                                std::string_view where, const std::array<Choice<E>, N>& choices,
-                                bool required) {
-  std::array<std::string_view, N> words{};
-  for (std::size_t i = 0; i < N; ++i)
-    words[i] = choices[i].word;
-  const toml::node* node = table.get(key);
-  if (node == nullptr) {
-    if (required)
-      error_in(table, fmt::format("missing `{}`{} (one of {})", key, where, listing(words)));
-    return std::nullopt;
-  }
-  if (!node->is_string()) {
-    error(node->source(),
-          fmt::format("`{}`{} must be a string, one of {}", key, where, listing(words)));
-    return std::nullopt;
-  }
-  const std::string& word = node->as_string()->get();
-  for (const Choice<E>& c : choices)
-    if (c.word == word) return c.value;
-  error(node->source(), fmt::format("`{}`{} cannot be \"{}\": it is one of {}{}", key, where, word,
-                                    listing(words), did_you_mean(word, words)));
-  return std::nullopt;
-}
-
-std::optional<std::pair<double, Where>> Parser::gain(const toml::node& node, const toml::key& key,
-                                                     const GainKey& spec, std::string_view where) {
-  if (!(node.is_floating_point() || node.is_integer())) {
-    error(node.source(),
-          fmt::format("`{}`{} must be a number, not {}", spec.key, where, type_name(node)));
-    return std::nullopt;
-  }
-  const double value = *node.value<double>();
-  const bool above = spec.min_excluded ? value > spec.min : value >= spec.min;
-  const bool below = spec.max_excluded ? value < spec.max : value <= spec.max;
-  if (!std::isfinite(value) || !above || !below) {
-    error(node.source(), fmt::format("`{}`{} = {} is outside {}{}, {}{}", spec.key, where, value,
-                                     spec.min_excluded ? "(" : "[", spec.min, spec.max,
-                                     spec.max_excluded ? ")" : "]"));
-    return std::nullopt;
-  }
-  Where w;
-  w.line = key.source().begin.line;
-  w.column = key.source().begin.column;
-  w.length = static_cast<std::uint32_t>(spec.key.size());
-  w.table = std::string(where);
-  return std::pair{value, std::move(w)};
-}
-
-void Parser::read_overrides(const toml::table& table, std::string_view where,
-                            std::array<std::optional<std::pair<double, Where>>, kGainCount>& out) {
-  for (auto&& [key, node] : table) {
-    const auto it = std::find(kGainNames.begin(), kGainNames.end(), key.str());
-    if (it == kGainNames.end()) {
-      error(key.source(), fmt::format("`{}`{} cannot be overridden: groups and joints override "
-                                      "only the gains ({}){}",
-                                      key.str(), where, listing(kGainNames),
-                                      did_you_mean(key.str(), kGainNames)));
-      continue;
-    }
-    const std::size_t g = static_cast<std::size_t>(it - kGainNames.begin());
+void Parser::read_overrides(const toml::table& table, std::string_view where, Overrides& out) {
+  settings::Fields fields;
+  for (std::size_t g = 0; g < kGainCount; ++g) {
     const bool unused = (g == kL && estimator_ != RateEstimator::super_twisting) ||
                         (g == kCutoff && estimator_ != RateEstimator::filtered_difference);
     if (unused)
-      warning(key.source(), fmt::format("`{}`{} is ignored: the differentiator's kind does not "
-                                        "use it",
-                                        key.str(), where));
-    out[g] = gain(node, key, kGains[g], where);
+      fields.push_back(ignored(kGains[g].key, "the differentiator's kind does not use it"));
+    else
+      fields.push_back(gain(static_cast<Gain>(g), table, where, out[g]).optional());
   }
+  f_.read(
+      table, where, fields,
+      fmt::format("groups and joints override only the gains: {}", settings::listing(kGainNames)));
 }
 
 // The conditions between gains, on one joint's effective settings; each error points at a key
@@ -312,150 +150,122 @@ void Parser::check_joint(const Settings& s, const std::array<Where, kGainCount>&
                                  s.lipschitz_duty, s.r1_duty + s.r2_duty));
 }
 
-Result<ControllerSettings> Parser::run(std::string_view text, std::string_view name) {
-  toml::table root;
-  try {
-    root = toml::parse(text, path_);
-  } catch (const toml::parse_error& e) {
-    error(e.source(), fmt::format("invalid TOML: {}", e.description()));
-    return Result<ControllerSettings>::failure(std::move(diagnostics_));
-  }
-
-  root_ = &root;
-  allow_only(root, kTopKeys, "");
+Result<ControllerSettings> Parser::run(std::string_view name) {
   ControllerSettings out;
   out.name = std::string(name);
-  out.text = std::string(text);
-  if (const toml::node* d = root.get("description"); d == nullptr)
-    error_in(root, "missing `description` (one line saying what this controller is)");
-  else if (!d->is_string())
-    error(d->source(), "`description` must be a string");
-  else
-    out.description = d->as_string()->get();
+  out.text = f_.text();
+  if (!f_.parsed()) return Result<ControllerSettings>::failure(f_.take_diagnostics());
+  const toml::table& root = f_.root();
+
+  // The differentiator's kind decides which of its keys are required: read it first.
+  if (const auto word = root.at_path("differentiator.kind").value<std::string_view>())
+    for (const auto& c : kEstimators)
+      if (c.word == *word) estimator_ = c.value;
+  const bool super_twisting = estimator_ == RateEstimator::super_twisting;
 
   Settings base;
-  std::array<Where, kGainCount> where{};
-  std::array<bool, kGainCount> present{};
-  const auto read_gain = [&](const toml::table& t, Gain g) {
-    const GainKey& spec = kGains[g];
-    const std::string in = fmt::format(" in [{}]", spec.section);
-    for (auto&& [key, node] : t) {
-      if (key.str() != spec.key) continue;
-      present[g] = true;
-      if (auto v = gain(node, key, spec, "")) {
-        base.*spec.member = v->first;
-        where[g] = std::move(v->second);
-      }
-      return;
-    }
-  };
+  Overrides read{};
+  const toml::table empty;
+  const toml::table& feedback = root["feedback"].as_table() ? *root["feedback"].as_table() : empty;
+  const toml::table& diff =
+      root["differentiator"].as_table() ? *root["differentiator"].as_table() : empty;
+  settings::Fields feedback_fields{
+      settings::choice("twisting", base.law_scheme, kSchemes).optional(),
+      settings::choice("error", base.error_signal, kErrorSignals).optional()};
+  for (const Gain g : {kR1, kR2, kKp, kKd, kKi, kIntegralLimit})
+    feedback_fields.push_back(gain(g, feedback, "", read[g]));
+  settings::Fields differentiator_fields{
+      settings::choice("kind", base.rate_estimator, kEstimators)};
+  if (super_twisting) {
+    differentiator_fields.push_back(
+        settings::choice("scheme", base.differentiator_scheme, kSchemes));
+    differentiator_fields.push_back(settings::boolean("known_input", base.differentiator_feed));
+    differentiator_fields.push_back(gain(kL, diff, "", read[kL]));
+    differentiator_fields.push_back(
+        ignored("cutoff_Hz", "only kind = \"filtered-difference\" uses it"));
+  } else {
+    differentiator_fields.push_back(gain(kCutoff, diff, "", read[kCutoff]));
+    for (const std::string_view unused : {"scheme", "known_input", "L_duty"})
+      differentiator_fields.push_back(ignored(unused, "only kind = \"super-twisting\" uses it"));
+  }
 
-  if (const toml::table* t = table(root, "feedback", true)) {
-    allow_only(*t, kFeedbackKeys, " in [feedback]");
-    if (auto v = choice(*t, "twisting", " in [feedback]", kSchemes, false)) base.law_scheme = *v;
-    if (auto v = choice(*t, "error", " in [feedback]", kErrorSignals, false))
-      base.error_signal = *v;
-    for (const Gain g : {kR1, kR2, kKp, kKd, kKi, kIntegralLimit}) {
-      read_gain(*t, g);
-      if (!present[g]) error_in(*t, fmt::format("missing `{}` in [feedback]", kGains[g].key));
+  std::vector<std::pair<std::string, const toml::table*>> groups, joints;
+  const auto named_tables = [this](std::string_view table, std::string_view noun,
+                                   std::span<const std::string_view> names,
+                                   std::vector<std::pair<std::string, const toml::table*>>& into) {
+    return settings::custom(
+               table,
+               [this, table, noun, names, &into](const toml::node& node, const toml::key&) {
+                 if (!node.is_table())
+                   return f_.error(node, fmt::format("`{}` must be a table, not {}", table,
+                                                     settings::type_name(node)));
+                 for (auto&& [key, value] : *node.as_table()) {
+                   if (std::find(names.begin(), names.end(), key.str()) == names.end()) {
+                     f_.unknown(key.source(), noun, key.str(), table, names);
+                   } else if (!value.is_table()) {
+                     f_.error(value, fmt::format("`{}` in [{}] must be a table, not {}", key.str(),
+                                                 table, settings::type_name(value)));
+                   } else {
+                     into.emplace_back(std::string(key.str()), value.as_table());
+                   }
+                 }
+               })
+        .optional();
+  };
+  f_.read(root, "",
+          {settings::string("description", out.description),
+           settings::table("feedback", feedback_fields),
+           settings::table("model",
+                           {settings::boolean("model_terms", base.model_terms),
+                            settings::boolean("reference_feedforward", base.reference_feedforward),
+                            settings::boolean("patient_compensation", base.patient_compensation)}),
+           settings::table("differentiator", differentiator_fields),
+           named_tables("groups", "group", kGroupNames, groups),
+           named_tables("joints", "joint", kJointNames, joints)});
+
+  std::array<Where, kGainCount> where{};
+  for (std::size_t g = 0; g < kGainCount; ++g)
+    if (read[g]) {
+      base.*kGains[g].member = read[g]->first;
+      where[g] = read[g]->second;
     }
-  }
-  if (const toml::table* t = table(root, "model", true)) {
-    allow_only(*t, kModelKeys, " in [model]");
-    if (auto v = boolean(*t, "model_terms", " in [model]")) base.model_terms = *v;
-    if (auto v = boolean(*t, "reference_feedforward", " in [model]"))
-      base.reference_feedforward = *v;
-    if (auto v = boolean(*t, "patient_compensation", " in [model]")) base.patient_compensation = *v;
-  }
-  if (const toml::table* t = table(root, "differentiator", true)) {
-    allow_only(*t, kDifferentiatorKeys, " in [differentiator]");
-    if (auto v = choice(*t, "kind", " in [differentiator]", kEstimators, true)) {
-      base.rate_estimator = *v;
-      estimator_ = *v;
-      if (*v == RateEstimator::super_twisting) {
-        if (auto s = choice(*t, "scheme", " in [differentiator]", kSchemes, true))
-          base.differentiator_scheme = *s;
-        if (auto k = boolean(*t, "known_input", " in [differentiator]"))
-          base.differentiator_feed = *k;
-        read_gain(*t, kL);
-        if (!present[kL]) error_in(*t, "missing `L_duty` in [differentiator]");
-        if (const toml::node* c = t->get("cutoff_Hz"))
-          warning(c->source(),
-                  "`cutoff_Hz` is ignored: only kind = \"filtered-difference\" "
-                  "uses it");
-      } else {
-        read_gain(*t, kCutoff);
-        if (!present[kCutoff]) error_in(*t, "missing `cutoff_Hz` in [differentiator]");
-        for (const std::string_view unused : {"scheme", "known_input", "L_duty"})
-          if (const toml::node* c = t->get(unused))
-            warning(c->source(), fmt::format("`{}` is ignored: only kind = \"super-twisting\" "
-                                             "uses it",
-                                             unused));
-      }
-    }
-    if (base.error_signal == ErrorSignal::estimated &&
-        base.rate_estimator != RateEstimator::super_twisting)
-      if (const toml::table* f = root.get_as<toml::table>("feedback"))
-        if (const toml::node* e = f->get("error"))
-          error(e->source(),
-                "error = \"estimated\" needs the super-twisting differentiator's "
-                "estimate: [differentiator] kind = \"super-twisting\"");
-  }
+  if (base.error_signal == ErrorSignal::estimated && !super_twisting)
+    if (const toml::node* e = root.at_path("feedback.error").node())
+      f_.error(*e,
+               "error = \"estimated\" needs the super-twisting differentiator's "
+               "estimate: [differentiator] kind = \"super-twisting\"");
 
   // Overrides: the groups, then single joints, so that a joint's own value wins.
   out.joints.fill(base);
   std::array<std::array<Where, kGainCount>, kJointCount> joint_where;
   joint_where.fill(where);
-  const auto apply = [&](std::size_t joint,
-                         const std::array<std::optional<std::pair<double, Where>>, kGainCount>& o) {
+  const auto apply = [&](std::size_t joint, const Overrides& o) {
     for (std::size_t g = 0; g < kGainCount; ++g)
       if (o[g]) {
         out.joints[joint].*kGains[g].member = o[g]->first;
         joint_where[joint][g] = o[g]->second;
       }
   };
-  if (const toml::table* groups = table(root, "groups", false)) {
-    for (auto&& [key, node] : *groups) {
-      const std::string group = std::string(key.str());
-      if (std::find(kGroupNames.begin(), kGroupNames.end(), group) == kGroupNames.end()) {
-        error(key.source(),
-              fmt::format("unknown group `{}` in [groups]: the groups are {}{}", group,
-                          listing(kGroupNames), did_you_mean(group, kGroupNames)));
-        continue;
+  // In the file's order of groups (column, then arms) whatever toml++'s order of keys.
+  for (const std::string_view group : kGroupNames)
+    for (const auto& [name_, table] : groups)
+      if (name_ == group) {
+        Overrides o{};
+        read_overrides(*table, fmt::format("groups.{}", group), o);
+        for (std::size_t j = 0; j < kJointCount; ++j)
+          if (is_column_joint(j) == (group == "column")) apply(j, o);
       }
-      if (!node.is_table()) {
-        error(node.source(), fmt::format("`{}` in [groups] must be a table", group));
-        continue;
-      }
-      std::array<std::optional<std::pair<double, Where>>, kGainCount> o{};
-      read_overrides(*node.as_table(), fmt::format(" in [groups.{}]", group), o);
-      for (std::size_t j = 0; j < kJointCount; ++j)
-        if (is_column_joint(j) == (group == "column")) apply(j, o);
-    }
-  }
-  if (const toml::table* joints = table(root, "joints", false)) {
-    for (auto&& [key, node] : *joints) {
-      const std::optional<std::size_t> j = joint_index(key.str());
-      if (!j) {
-        error(key.source(), fmt::format("unknown joint `{}` in [joints]{}", key.str(),
-                                        did_you_mean(key.str(), kJointNames)));
-        continue;
-      }
-      if (!node.is_table()) {
-        error(node.source(), fmt::format("`{}` in [joints] must be a table", key.str()));
-        continue;
-      }
-      std::array<std::optional<std::pair<double, Where>>, kGainCount> o{};
-      read_overrides(*node.as_table(), fmt::format(" in [joints.{}]", key.str()), o);
-      apply(*j, o);
-    }
+  for (const auto& [joint, table] : joints) {
+    Overrides o{};
+    read_overrides(*table, fmt::format("joints.{}", joint), o);
+    apply(*joint_index(joint), o);
   }
 
-  if (!has_errors(diagnostics_))
+  if (f_.ok())
     for (std::size_t j = 0; j < kJointCount; ++j)
       check_joint(out.joints[j], joint_where[j]);
-  if (has_errors(diagnostics_)) return Result<ControllerSettings>::failure(std::move(diagnostics_));
-  return Result<ControllerSettings>::success(std::move(out), std::move(diagnostics_));
+  if (!f_.ok()) return Result<ControllerSettings>::failure(f_.take_diagnostics());
+  return Result<ControllerSettings>::success(std::move(out), f_.take_diagnostics());
 }
 
 Diagnostic file_error(std::string path, std::string message) {
@@ -469,17 +279,13 @@ Diagnostic file_error(std::string path, std::string message) {
 
 Result<ControllerSettings> parse_controller_settings(std::string_view text, std::string_view path,
                                                      std::string_view name) {
-  return Parser(path).run(text, name);
+  settings::SettingsFile file = settings::SettingsFile::parse(text, path);
+  return Parser(file).run(name);
 }
 
 Result<ControllerSettings> load_controller_settings(const std::filesystem::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  if (!stream || std::filesystem::is_directory(file))
-    return Result<ControllerSettings>::failure(
-        {file_error(file.string(), "cannot read the file: no such file or not readable")});
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return parse_controller_settings(text.str(), file.string(), file.stem().string());
+  settings::SettingsFile f = settings::SettingsFile::read(file);
+  return Parser(f).run(file.stem().string());
 }
 
 std::vector<std::string> controller_names(const std::filesystem::path& models_dir) {
@@ -502,7 +308,7 @@ Result<ControllerSettings> load_controller(const std::filesystem::path& models_d
         folder, known.empty()
                     ? fmt::format("unknown controller `{}`: no settings files in this folder", name)
                     : fmt::format("unknown controller `{}`: the controllers are {}{}", name,
-                                  listing(known), did_you_mean(name, known)))});
+                                  settings::listing(known), did_you_mean(name, known)))});
   }
   return load_controller_settings(models_dir / kControllersDir / (std::string(name) + ".toml"));
 }

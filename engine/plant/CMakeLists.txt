@@ -6,7 +6,6 @@ find_package(mujoco REQUIRED)
 add_library(dorsa_engine_plant STATIC
   mujoco_model.cpp
   orthosis_layout.cpp
-  toml_reader.cpp
   joint_motors.cpp
   sensor_chain.cpp
   trunk_profile.cpp

@@ -7,70 +7,79 @@
 
 #include <fmt/format.h>
 
-#include "engine/plant/toml_reader.hpp"
+#include "dsl/settings/settings_file.hpp"
 
 namespace dorsa::engine {
+namespace {
+
+using settings::Range;
+
+/// One [[group]]: its motor, for every joint it names.
+void read_group(settings::SettingsFile& f, const toml::table& group, std::size_t ordinal,
+                JointMotors& motors,
+                std::array<std::optional<std::string>, kJointCount>& group_of) {
+  std::string name;
+  if (const std::optional<std::string_view> n = group["name"].value<std::string_view>()) name = *n;
+  const std::string where =
+      name.empty() ? fmt::format("[[group]] {}", ordinal) : fmt::format("[[group]] `{}`", name);
+  DcMotor motor;
+  std::string description;
+  std::vector<std::string> joints;
+  f.read(group, where,
+         {settings::string("name", name), settings::string("motor", description).optional(),
+          settings::strings("joints", joints),
+          settings::real("supply_V", motor.supply_V, Range::closed(1.0, 1000.0), "V"),
+          settings::real("gear_ratio", motor.gear_ratio, Range::closed(1.0, 1e5)),
+          settings::real("gear_efficiency", motor.gear_efficiency, Range::closed(0.05, 1.0)),
+          settings::real("torque_constant_N_m_per_A", motor.torque_constant_N_m_per_A,
+                         Range::closed(1e-5, 10.0), "N m/A"),
+          settings::real("back_emf_V_s_per_rad", motor.back_emf_V_s_per_rad,
+                         Range::closed(1e-5, 10.0), "V s/rad"),
+          settings::real("resistance_ohm", motor.resistance_ohm, Range::closed(1e-3, 1e4), "ohm"),
+          settings::real("rotor_inertia_kg_m2", motor.rotor_inertia_kg_m2, Range::closed(0.0, 1.0),
+                         "kg m2")});
+  const toml::array* listed = group.get_as<toml::array>("joints");
+  if (listed == nullptr) return;
+  for (std::size_t k = 0; k < joints.size() && k < listed->size(); ++k) {
+    const std::string& joint = joints[k];
+    const toml::node& at = *listed->get(k);
+    const std::optional<std::size_t> index = joint_index(joint);
+    if (!index)
+      f.unknown(at.source(), "joint", joint, where, kJointNames);
+    else if (group_of[*index])
+      f.error(at, fmt::format("joint `{}`{} is already in [[group]] `{}`: a joint has one motor",
+                              joint, settings::SettingsFile::in(where), *group_of[*index]));
+    else
+      group_of[*index] = name, motors[*index] = motor;
+  }
+}
+
+}  // namespace
 
 Result<JointMotors> load_joint_motors(const std::filesystem::path& file) {
-  TomlReader reader{file};
-  if (!reader.ok()) return Result<JointMotors>::failure(reader.take_diagnostics());
-  const toml::table& root = reader.root();
-  reader.allow_only(root, {"description", "group"}, "");
-
+  settings::SettingsFile f = settings::SettingsFile::read(file);
   JointMotors motors{};
   std::array<std::optional<std::string>, kJointCount> group_of{};
-  const toml::node* groups = root.get("group");
-  if (groups == nullptr || !groups->is_array_of_tables()) {
-    reader.error_at_file("the motors need [[group]] tables, each with its 'joints'");
-    return Result<JointMotors>::failure(reader.take_diagnostics());
-  }
-  for (const toml::node& node : *groups->as_array()) {
-    const toml::table& group = *node.as_table();
-    const std::string name = reader.string(group, "name", "[[group]]").value_or("?");
-    const std::string where = fmt::format("group '{}'", name);
-    reader.allow_only(group,
-                      {"name", "joints", "motor", "supply_V", "gear_ratio", "gear_efficiency",
-                       "torque_constant_N_m_per_A", "back_emf_V_s_per_rad", "resistance_ohm",
-                       "rotor_inertia_kg_m2"},
-                      where);
-    DcMotor motor;
-    motor.supply_V = reader.number(group, "supply_V", 1.0, 1000.0, where).value_or(0.0);
-    motor.gear_ratio = reader.number(group, "gear_ratio", 1.0, 1e5, where).value_or(1.0);
-    motor.gear_efficiency = reader.number(group, "gear_efficiency", 0.05, 1.0, where).value_or(1.0);
-    motor.torque_constant_N_m_per_A =
-        reader.number(group, "torque_constant_N_m_per_A", 1e-5, 10.0, where).value_or(0.0);
-    motor.back_emf_V_s_per_rad =
-        reader.number(group, "back_emf_V_s_per_rad", 1e-5, 10.0, where).value_or(0.0);
-    motor.resistance_ohm = reader.number(group, "resistance_ohm", 1e-3, 1e4, where).value_or(1.0);
-    motor.rotor_inertia_kg_m2 =
-        reader.number(group, "rotor_inertia_kg_m2", 0.0, 1.0, where).value_or(0.0);
-    if (group.get("motor") != nullptr) reader.string(group, "motor", where);
-
-    const std::optional<std::vector<std::string>> joints = reader.strings(group, "joints", where);
-    if (!joints) continue;
-    for (std::size_t k = 0; k < joints->size(); ++k) {
-      const std::string& joint = (*joints)[k];
-      const std::optional<std::size_t> index = joint_index(joint);
-      const toml::source_region& at = (*group.get("joints")->as_array())[k].source();
-      if (!index) {
-        reader.error_at(at, fmt::format("unknown joint '{}' in {}", joint, where));
-      } else if (group_of[*index]) {
-        reader.error_at(at, fmt::format("joint '{}' is in group '{}' and again in {}", joint,
-                                        *group_of[*index], where));
-      } else {
-        group_of[*index] = name;
-        motors[*index] = motor;
-      }
-    }
-  }
+  std::string description;
+  if (f.parsed())
+    f.read(f.root(), "",
+           {settings::string("description", description).optional(),
+            settings::custom("group", [&](const toml::node& node, const toml::key&) {
+              if (!node.is_array_of_tables())
+                return f.error(node, fmt::format("`group` must be tables written [[group]], not {}",
+                                                 settings::type_name(node)));
+              std::size_t ordinal = 0;
+              for (const toml::node& g : *node.as_array())
+                read_group(f, *g.as_table(), ++ordinal, motors, group_of);
+            }).because("[[group]] tables, each with its joints and their motor")});
   std::vector<std::string_view> missing;
   for (std::size_t j = 0; j < kJointCount; ++j)
     if (!group_of[j]) missing.push_back(kJointNames[j]);
-  if (!missing.empty() && reader.ok())
-    reader.error_at_file(
-        fmt::format("no motor for {}: every joint needs a [[group]]", fmt::join(missing, ", ")));
-  if (!reader.ok()) return Result<JointMotors>::failure(reader.take_diagnostics());
-  return Result<JointMotors>::success(motors);
+  if (!missing.empty() && f.ok())
+    f.error_about_file(
+        fmt::format("no motor for {}: every joint needs a [[group]]", settings::listing(missing)));
+  if (!f.ok()) return Result<JointMotors>::failure(f.take_diagnostics());
+  return Result<JointMotors>::success(motors, f.take_diagnostics());
 }
 
 }  // namespace dorsa::engine

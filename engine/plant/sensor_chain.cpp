@@ -4,11 +4,12 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <string>
 
 #include <fmt/format.h>
 
-#include "engine/plant/toml_reader.hpp"
+#include "dsl/settings/settings_file.hpp"
 
 namespace dorsa::engine {
 
@@ -22,63 +23,44 @@ double SensorSettings::pad_step_N() const {
 }
 
 Result<SensorSettings> load_sensor_settings(const std::filesystem::path& file) {
-  TomlReader reader{file};
-  if (!reader.ok()) return Result<SensorSettings>::failure(reader.take_diagnostics());
-  const toml::table& root = reader.root();
-  reader.allow_only(
-      root, {"sampling", "analog_filter", "digital_filter", "potentiometer", "pad_force"}, "");
+  using settings::Range;
+  settings::SettingsFile f = settings::SettingsFile::read(file);
   SensorSettings s;
-  if (const toml::table* t = reader.table(root, "sampling", "")) {
-    reader.allow_only(*t, {"period_s"}, "[sampling]");
-    s.sample_period_s = reader.number(*t, "period_s", 1e-4, 1.0, "[sampling]").value_or(0.01);
-  }
-  if (const toml::table* t = reader.table(root, "analog_filter", "")) {
-    reader.allow_only(*t, {"cutoff_Hz"}, "[analog_filter]");
-    s.analog_cutoff_Hz = reader.number(*t, "cutoff_Hz", 0.1, 1e4, "[analog_filter]").value_or(25);
-  }
-  if (const toml::table* t = reader.table(root, "digital_filter", "")) {
-    reader.allow_only(*t, {"cutoff_Hz"}, "[digital_filter]");
-    s.digital_cutoff_Hz = reader.number(*t, "cutoff_Hz", 0.1, 1e4, "[digital_filter]").value_or(25);
-  }
-  if (const toml::table* t = reader.table(root, "potentiometer", "")) {
-    const std::string_view where = "[potentiometer]";
-    reader.allow_only(
-        *t, {"electrical_travel_deg", "adc_bits", "noise_lsb", "turns_per_joint_turn"}, where);
-    s.pot_travel_deg =
-        reader.number(*t, "electrical_travel_deg", 10.0, 3600.0, where).value_or(300);
-    s.pot_adc_bits = static_cast<int>(reader.number(*t, "adc_bits", 4, 24, where).value_or(10));
-    s.pot_noise_lsb = reader.number(*t, "noise_lsb", 0.0, 100.0, where).value_or(0.0);
-    if (const toml::table* ratios = reader.table(*t, "turns_per_joint_turn", where)) {
-      std::array<bool, kJointCount> seen{};
-      for (const auto& [key, node] : *ratios) {
-        const std::optional<std::size_t> j = joint_index(key.str());
-        if (!j) {
-          reader.error_at(key.source(), fmt::format("unknown joint '{}' in "
-                                                    "[potentiometer.turns_per_joint_turn]",
-                                                    key.str()));
-          continue;
-        }
-        seen[*j] = true;
-        s.pot_turns_per_joint_turn[static_cast<Eigen::Index>(*j)] =
-            reader.number(*ratios, key.str(), 0.1, 100.0, "[potentiometer.turns_per_joint_turn]")
-                .value_or(1.0);
-      }
-      for (std::size_t j = 0; j < kJointCount; ++j)
-        if (!seen[j])
-          reader.error_at(ratios->source(), fmt::format("no gear ratio for joint '{}' in "
-                                                        "[potentiometer.turns_per_joint_turn]",
-                                                        kJointNames[j]));
-    }
-  }
-  if (const toml::table* t = reader.table(root, "pad_force", "")) {
-    const std::string_view where = "[pad_force]";
-    reader.allow_only(*t, {"range_N", "adc_bits", "noise_N"}, where);
-    s.pad_range_N = reader.number(*t, "range_N", 1.0, 1e5, where).value_or(200);
-    s.pad_adc_bits = static_cast<int>(reader.number(*t, "adc_bits", 4, 24, where).value_or(10));
-    s.pad_noise_N = reader.number(*t, "noise_N", 0.0, 1e3, where).value_or(0.0);
-  }
-  if (!reader.ok()) return Result<SensorSettings>::failure(reader.take_diagnostics());
-  return Result<SensorSettings>::success(s);
+  s.path = file.string();
+  if (!f.parsed()) return Result<SensorSettings>::failure(f.take_diagnostics());
+  const settings::Field sampling = settings::table(
+      "sampling", {settings::real("period_s", s.sample_period_s, Range::closed(1e-4, 1.0), "s")});
+  // The sample period first: the digital filter's range depends on it. The bilinear transform's
+  // K = tan(π f_c T) wraps at f_c = 1/(2T) (a 1 kHz cut-off at T = 10 ms froze the output), so a
+  // cut-off at or above the Nyquist frequency is an error, not a filter.
+  if (const toml::table* t = f.root().get_as<toml::table>("sampling"))
+    f.read(*t, "sampling", sampling.fields);
+  const double nyquist_Hz = 0.5 / s.sample_period_s;
+  f.read(
+      f.root(), "",
+      {sampling.already_read(),
+       settings::table("analog_filter", {settings::real("cutoff_Hz", s.analog_cutoff_Hz,
+                                                        Range::closed(0.1, 1e4), "Hz")}),
+       settings::table(
+           "digital_filter",
+           {settings::real("cutoff_Hz", s.digital_cutoff_Hz, Range::below(0.1, nyquist_Hz), "Hz")
+                .because("a digital filter passes only what is below half the sample rate, "
+                         "1/(2 period_s) (Nyquist)")}),
+       settings::table(
+           "potentiometer",
+           {settings::real("electrical_travel_deg", s.pot_travel_deg, Range::closed(10.0, 3600.0),
+                           "deg"),
+            settings::integer("adc_bits", s.pot_adc_bits, Range::closed(4, 24), "bits"),
+            settings::real("noise_lsb", s.pot_noise_lsb, Range::closed(0.0, 100.0), "LSB"),
+            settings::per_name("turns_per_joint_turn", kJointNames, "joint", true,
+                               std::span<double>(s.pot_turns_per_joint_turn.data(), kJointCount),
+                               Range::closed(0.1, 100.0))}),
+       settings::table("pad_force",
+                       {settings::real("range_N", s.pad_range_N, Range::closed(1.0, 1e5), "N"),
+                        settings::integer("adc_bits", s.pad_adc_bits, Range::closed(4, 24), "bits"),
+                        settings::real("noise_N", s.pad_noise_N, Range::closed(0.0, 1e3), "N")})});
+  if (!f.ok()) return Result<SensorSettings>::failure(f.take_diagnostics());
+  return Result<SensorSettings>::success(s, f.take_diagnostics());
 }
 
 AnalogLowPass::AnalogLowPass(double cutoff_Hz, double step_s)

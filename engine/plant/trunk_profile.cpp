@@ -3,16 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <span>
 #include <system_error>
 #include <utility>
 
 #include <fmt/format.h>
 
-#include "engine/plant/toml_reader.hpp"
+#include "dsl/settings/settings_file.hpp"
 
 namespace dorsa::engine {
 
 namespace {
+
+using settings::Range;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
@@ -21,39 +25,32 @@ constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 /// cantilever under a pure moment, k = E·I/L (bending) and G·J/L (torsion); the pads press the
 /// foam as rigid discs on an elastic half-space (Sneddon: k_n = 2·E·a/(1 − ν²); Mindlin:
 /// k_t = 8·G·a/(2 − ν)). docs/plant.md, "Foam dummies".
-void read_foam(TomlReader& reader, const toml::table& root, TrunkProfile& profile) {
+void read_foam(settings::SettingsFile& f, TrunkProfile& profile, const settings::Fields& common) {
   FoamMaterial foam;
   double depth_m = 0.2, width_m = 0.3, thoracic_length_m = 0.25, contact_radius_m = 0.04;
   double reference_Hz = 1.0, strap_damping = 0.0;
-  if (const toml::table* t = reader.table(root, "foam", "")) {
-    const std::string_view w = "[foam]";
-    reader.allow_only(*t, {"density_kg_m3", "youngs_modulus_Pa", "poisson_ratio", "loss_factor"},
-                      w);
-    foam.density_kg_m3 = reader.number(*t, "density_kg_m3", 1.0, 2000.0, w).value_or(0);
-    foam.youngs_modulus_Pa = reader.number(*t, "youngs_modulus_Pa", 100.0, 1e9, w).value_or(0);
-    foam.poisson_ratio = reader.number(*t, "poisson_ratio", 0.0, 0.49, w).value_or(0.3);
-    foam.loss_factor = reader.number(*t, "loss_factor", 0.0, 2.0, w).value_or(0);
-  }
-  if (const toml::table* t = reader.table(root, "shape", "")) {
-    const std::string_view w = "[shape]";
-    reader.allow_only(*t, {"depth_m", "width_m", "lumbar_length_m", "thoracic_length_m"}, w);
-    depth_m = reader.number(*t, "depth_m", 0.02, 1.0, w).value_or(depth_m);
-    width_m = reader.number(*t, "width_m", 0.02, 1.0, w).value_or(width_m);
-    profile.lumbar_length_m = reader.number(*t, "lumbar_length_m", 0.05, 0.5, w).value_or(0.2);
-    thoracic_length_m = reader.number(*t, "thoracic_length_m", 0.05, 0.8, w).value_or(0.25);
-  }
-  if (const toml::table* t = reader.table(root, "pads", "")) {
-    const std::string_view w = "[pads]";
-    reader.allow_only(*t, {"contact_radius_m", "damping_N_s_per_m"}, w);
-    contact_radius_m = reader.number(*t, "contact_radius_m", 0.005, 0.2, w).value_or(0.04);
-    strap_damping = reader.number(*t, "damping_N_s_per_m", 0.0, 1e4, w).value_or(0);
-  }
-  if (const toml::table* t = reader.table(root, "damping", "")) {
-    const std::string_view w = "[damping]";
-    reader.allow_only(*t, {"reference_frequency_Hz"}, w);
-    reference_Hz = reader.number(*t, "reference_frequency_Hz", 0.01, 100.0, w).value_or(1.0);
-  }
-  if (!reader.ok()) return;
+  settings::Fields fields = common;
+  fields.push_back(settings::table(
+      "foam",
+      {settings::real("density_kg_m3", foam.density_kg_m3, Range::closed(1.0, 2000.0), "kg/m3"),
+       settings::real("youngs_modulus_Pa", foam.youngs_modulus_Pa, Range::closed(100.0, 1e9), "Pa"),
+       settings::real("poisson_ratio", foam.poisson_ratio, Range::closed(0.0, 0.49)),
+       settings::real("loss_factor", foam.loss_factor, Range::closed(0.0, 2.0))}));
+  fields.push_back(settings::table(
+      "shape",
+      {settings::real("depth_m", depth_m, Range::closed(0.02, 1.0), "m"),
+       settings::real("width_m", width_m, Range::closed(0.02, 1.0), "m"),
+       settings::real("lumbar_length_m", profile.lumbar_length_m, Range::closed(0.05, 0.5), "m"),
+       settings::real("thoracic_length_m", thoracic_length_m, Range::closed(0.05, 0.8), "m")}));
+  fields.push_back(settings::table(
+      "pads",
+      {settings::real("contact_radius_m", contact_radius_m, Range::closed(0.005, 0.2), "m"),
+       settings::real("damping_N_s_per_m", strap_damping, Range::closed(0.0, 1e4), "N s/m")}));
+  fields.push_back(settings::table(
+      "damping",
+      {settings::real("reference_frequency_Hz", reference_Hz, Range::closed(0.01, 100.0), "Hz")}));
+  f.read(f.root(), "", fields);
+  if (!f.ok()) return;
 
   const double a = 0.5 * width_m;  // semi-axis along y
   const double b = 0.5 * depth_m;  // semi-axis along x
@@ -98,126 +95,117 @@ void read_foam(TomlReader& reader, const toml::table& root, TrunkProfile& profil
   profile.foam = foam;
 }
 
-void read_segment(TomlReader& reader, const toml::table& parent, std::string_view key,
-                  SegmentInertia& segment) {
-  const std::string where = fmt::format("[segments.{}]", key);
-  const toml::table* t = reader.table(parent, key, "[segments]");
-  if (t == nullptr) return;
-  reader.allow_only(*t, {"mass_kg", "com_m", "inertia_kg_m2"}, where);
-  segment.mass_kg = reader.number(*t, "mass_kg", 0.01, 200.0, where).value_or(1.0);
-  if (auto com = reader.vector3(*t, "com_m", -1.0, 1.0, where))
-    segment.com_m = {(*com)[0], (*com)[1], (*com)[2]};
-  if (auto inertia = reader.vector3(*t, "inertia_kg_m2", 1e-6, 100.0, where))
-    segment.inertia_kg_m2 = {(*inertia)[0], (*inertia)[1], (*inertia)[2]};
+settings::Field segment(std::string_view key, SegmentInertia& segment) {
+  return settings::table(
+      key, {settings::real("mass_kg", segment.mass_kg, Range::closed(0.01, 200.0), "kg"),
+            settings::reals("com_m", std::span<double>(segment.com_m.data(), 3),
+                            Range::closed(-1.0, 1.0), "m"),
+            settings::reals("inertia_kg_m2", std::span<double>(segment.inertia_kg_m2.data(), 3),
+                            Range::closed(1e-6, 100.0), "kg m2")});
 }
 
-void read_per_hinge(TomlReader& reader, const toml::table& parent, std::string_view key,
-                    double scale, double max, std::array<double, kTrunkHingeCount>& into) {
-  const toml::table* t = reader.table(parent, key, "[resistance]");
-  if (t == nullptr) return;
-  const std::string where = fmt::format("'{}'", key);
-  reader.allow_only(*t,
-                    {kTrunkHingeNames[0], kTrunkHingeNames[1], kTrunkHingeNames[2],
-                     kTrunkHingeNames[3], kTrunkHingeNames[4], kTrunkHingeNames[5]},
-                    where);
-  for (std::size_t h = 0; h < kTrunkHingeCount; ++h)
-    into[h] = scale * reader.number(*t, kTrunkHingeNames[h], 0.0, max, where).value_or(0.0);
+settings::Field strap(std::string_view region, PadStrap& strap) {
+  return settings::table(
+      region,
+      {settings::real("normal_N_per_m", strap.normal_N_per_m, Range::closed(1.0, 1e6), "N/m"),
+       settings::real("tangential_N_per_m", strap.tangential_N_per_m, Range::closed(1.0, 1e6),
+                      "N/m"),
+       settings::real("normal_N_s_per_m", strap.normal_N_s_per_m, Range::closed(0.0, 1e4), "N s/m"),
+       settings::real("tangential_N_s_per_m", strap.tangential_N_s_per_m, Range::closed(0.0, 1e4),
+                      "N s/m")});
 }
 
-void read_volunteer(TomlReader& reader, const toml::table& root, TrunkProfile& profile) {
-  if (const toml::table* t = reader.table(root, "segments", "")) {
-    reader.allow_only(*t, {"lumbar_length_m", "lumbar", "thoracic"}, "[segments]");
-    profile.lumbar_length_m =
-        reader.number(*t, "lumbar_length_m", 0.05, 0.5, "[segments]").value_or(0.2);
-    read_segment(reader, *t, "lumbar", profile.lumbar);
-    read_segment(reader, *t, "thoracic", profile.thoracic);
+void read_volunteer(settings::SettingsFile& f, TrunkProfile& profile,
+                    const settings::Fields& common) {
+  double stature_m = 0.0, mass_kg = 0.0;  // checked for plausibility; the segments carry the body
+  std::array<double, kTrunkHingeCount> stiffness_per_deg{}, damping_per_deg{};
+  std::array<PadStrap, 3> straps{};
+  constexpr std::array<std::string_view, 3> kRegions{"shoulders", "abdomen", "hips"};
+  GuardingSettings g;
+  bool guarding = false;
+  settings::Fields fields = common;
+  fields.push_back(settings::real("stature_m", stature_m, Range::closed(0.5, 2.5), "m"));
+  fields.push_back(settings::real("mass_kg", mass_kg, Range::closed(10.0, 300.0), "kg"));
+  fields.push_back(settings::table(
+      "segments",
+      {settings::real("lumbar_length_m", profile.lumbar_length_m, Range::closed(0.05, 0.5), "m"),
+       segment("lumbar", profile.lumbar), segment("thoracic", profile.thoracic)}));
+  fields.push_back(settings::table(
+      "resistance", {settings::per_name("stiffness_N_m_per_deg", kTrunkHingeNames, "hinge", true,
+                                        stiffness_per_deg, Range::closed(0.0, 100.0), "N m/deg"),
+                     settings::per_name("damping_N_m_s_per_deg", kTrunkHingeNames, "hinge", true,
+                                        damping_per_deg, Range::closed(0.0, 10.0), "N m s/deg"),
+                     settings::real("gravity_compensation", profile.gravity_compensation,
+                                    Range::closed(0.0, 1.0))}));
+  fields.push_back(
+      settings::table("pads", {strap(kRegions[0], straps[0]), strap(kRegions[1], straps[1]),
+                               strap(kRegions[2], straps[2])}));
+  fields.push_back(
+      settings::table(
+          "guarding",
+          {settings::real("mean_interval_s", g.mean_interval_s, Range::closed(1.0, 1e5), "s"),
+           settings::real("min_duration_s", g.min_duration_s, Range::closed(0.05, 600.0), "s"),
+           settings::real("max_duration_s", g.max_duration_s, Range::closed(0.05, 600.0), "s"),
+           settings::real("factor", g.factor, Range::closed(1.0, 20.0)),
+           settings::real("ramp_s", g.ramp_s, Range::closed(0.0, 10.0), "s")})
+          .optional()
+          .seen(guarding));
+  f.read(f.root(), "", fields);
+  // Per degree in the file, per radian inside.
+  for (std::size_t h = 0; h < kTrunkHingeCount; ++h) {
+    profile.stiffness_N_m_per_rad[h] = kDegPerRad * stiffness_per_deg[h];
+    profile.damping_N_m_s_per_rad[h] = kDegPerRad * damping_per_deg[h];
   }
-  if (const toml::table* t = reader.table(root, "resistance", "")) {
-    reader.allow_only(*t,
-                      {"stiffness_N_m_per_deg", "damping_N_m_s_per_deg", "gravity_compensation"},
-                      "[resistance]");
-    // Per degree in the file, per radian inside.
-    read_per_hinge(reader, *t, "stiffness_N_m_per_deg", kDegPerRad, 100.0,
-                   profile.stiffness_N_m_per_rad);
-    read_per_hinge(reader, *t, "damping_N_m_s_per_deg", kDegPerRad, 10.0,
-                   profile.damping_N_m_s_per_rad);
-    profile.gravity_compensation =
-        reader.number(*t, "gravity_compensation", 0.0, 1.0, "[resistance]").value_or(1.0);
-  }
-  if (const toml::table* t = reader.table(root, "pads", "")) {
-    reader.allow_only(*t, {"shoulders", "abdomen", "hips"}, "[pads]");
-    for (std::string_view region : {"shoulders", "abdomen", "hips"}) {
-      const std::string where = fmt::format("[pads.{}]", region);
-      const toml::table* r = reader.table(*t, region, "[pads]");
-      if (r == nullptr) continue;
-      reader.allow_only(
-          *r, {"normal_N_per_m", "tangential_N_per_m", "normal_N_s_per_m", "tangential_N_s_per_m"},
-          where);
-      PadStrap strap;
-      strap.normal_N_per_m = reader.number(*r, "normal_N_per_m", 1.0, 1e6, where).value_or(0);
-      strap.tangential_N_per_m =
-          reader.number(*r, "tangential_N_per_m", 1.0, 1e6, where).value_or(0);
-      strap.normal_N_s_per_m = reader.number(*r, "normal_N_s_per_m", 0.0, 1e4, where).value_or(0);
-      strap.tangential_N_s_per_m =
-          reader.number(*r, "tangential_N_s_per_m", 0.0, 1e4, where).value_or(0);
-      for (std::size_t p = 0; p < kPadCount; ++p)
-        if (region_name(pad_region(p)) == (region == "hips" ? "pelvis" : region))
-          profile.straps[p] = strap;
-    }
-  }
-  if (root.get("guarding") != nullptr) {
-    const toml::table* t = reader.table(root, "guarding", "");
-    if (t == nullptr) return;
-    const std::string_view w = "[guarding]";
-    reader.allow_only(
-        *t, {"mean_interval_s", "min_duration_s", "max_duration_s", "factor", "ramp_s"}, w);
-    GuardingSettings g;
-    g.mean_interval_s = reader.number(*t, "mean_interval_s", 1.0, 1e5, w).value_or(60);
-    g.min_duration_s = reader.number(*t, "min_duration_s", 0.05, 600.0, w).value_or(1);
-    g.max_duration_s = reader.number(*t, "max_duration_s", 0.05, 600.0, w).value_or(4);
-    g.factor = reader.number(*t, "factor", 1.0, 20.0, w).value_or(3);
-    g.ramp_s = reader.number(*t, "ramp_s", 0.0, 10.0, w).value_or(0.2);
+  for (std::size_t r = 0; r < kRegions.size(); ++r)
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      if (region_name(pad_region(p)) == (kRegions[r] == "hips" ? "pelvis" : kRegions[r]))
+        profile.straps[p] = straps[r];
+  if (guarding && f.ok()) {
     if (g.max_duration_s < g.min_duration_s)
-      reader.error_at(t->source(), "[guarding]: max_duration_s is below min_duration_s");
+      f.error(*f.root().at_path("guarding.max_duration_s").node(),
+              fmt::format("`max_duration_s` in [guarding] = {} s must not be below "
+                          "`min_duration_s` = {} s",
+                          g.max_duration_s, g.min_duration_s));
     profile.guarding = g;
   }
 }
 
+constexpr std::array<settings::Choice<TrunkKind>, 3> kKinds{
+    {{"none", TrunkKind::none}, {"foam", TrunkKind::foam}, {"volunteer", TrunkKind::volunteer}}};
+
 }  // namespace
 
 Result<TrunkProfile> load_trunk_profile(const std::filesystem::path& file) {
-  TomlReader reader{file};
-  if (!reader.ok()) return Result<TrunkProfile>::failure(reader.take_diagnostics());
-  const toml::table& root = reader.root();
+  settings::SettingsFile f = settings::SettingsFile::read(file);
+  if (!f.parsed()) return Result<TrunkProfile>::failure(f.take_diagnostics());
   TrunkProfile profile;
   profile.name = file.stem().string();
   profile.path = file.string();
-  profile.description = reader.string(root, "description", "").value_or("");
-  const std::string kind = reader.string(root, "kind", "").value_or("");
-  if (kind == "none") {
-    profile.kind = TrunkKind::none;
-    reader.allow_only(root, {"kind", "description"}, "");
-  } else if (kind == "foam") {
-    profile.kind = TrunkKind::foam;
-    reader.allow_only(root, {"kind", "description", "foam", "shape", "pads", "damping"}, "");
-    read_foam(reader, root, profile);
-  } else if (kind == "volunteer") {
-    profile.kind = TrunkKind::volunteer;
-    reader.allow_only(root,
-                      {"kind", "description", "stature_m", "mass_kg", "segments", "resistance",
-                       "pads", "guarding"},
-                      "");
-    reader.number(root, "stature_m", 0.5, 2.5, "");
-    reader.number(root, "mass_kg", 10.0, 300.0, "");
-    read_volunteer(reader, root, profile);
-  } else if (root.get("kind") != nullptr && root.get("kind")->is_string()) {
-    reader.error_at(root.get("kind")->source(),
-                    fmt::format("unknown kind '{}': a profile is \"none\", \"foam\" or "
-                                "\"volunteer\"",
-                                kind));
+  // The kind decides which tables the file has: read it first.
+  std::optional<TrunkKind> kind;
+  if (const std::optional<std::string_view> word = f.root()["kind"].value<std::string_view>())
+    for (const settings::Choice<TrunkKind>& c : kKinds)
+      if (c.word == *word) kind = c.value;
+  TrunkKind declared = TrunkKind::none;
+  const settings::Fields common{settings::choice("kind", declared, kKinds),
+                                settings::string("description", profile.description)};
+  if (!kind) {
+    // Only the kind's own error (or its absence): the other keys depend on it.
+    settings::Fields fields = common;
+    for (auto&& [key, node] : f.root())
+      if (key.str() != "kind" && key.str() != "description")
+        fields.push_back(settings::custom(key.str(), [](const toml::node&, const toml::key&) {}));
+    f.read(f.root(), "", fields);
+  } else if (*kind == TrunkKind::none) {
+    f.read(f.root(), "", common);
+  } else if (*kind == TrunkKind::foam) {
+    read_foam(f, profile, common);
+  } else {
+    read_volunteer(f, profile, common);
   }
-  if (!reader.ok()) return Result<TrunkProfile>::failure(reader.take_diagnostics());
-  return Result<TrunkProfile>::success(std::move(profile));
+  profile.kind = declared;
+  if (!f.ok()) return Result<TrunkProfile>::failure(f.take_diagnostics());
+  return Result<TrunkProfile>::success(std::move(profile), f.take_diagnostics());
 }
 
 std::vector<std::string> trunk_profile_names(const std::filesystem::path& models_dir) {

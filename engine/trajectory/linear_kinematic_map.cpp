@@ -2,20 +2,16 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
-#include <fstream>
 #include <optional>
 #include <span>
-#include <sstream>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
+#include "dsl/settings/settings_file.hpp"
 #include "dsl/text/closest_word.hpp"
 
 namespace dorsa::engine {
@@ -46,199 +42,109 @@ JointLimits LinearKinematicMap::range_over(const PostureMaxima& maxima) const {
 
 namespace {
 
-// The loader's keys. Axis keys are the CSV column names of the axes (posture.hpp).
 constexpr std::string_view kJointArrayKey = "joint";
-constexpr std::string_view kDescriptionKey = "description";
-constexpr std::string_view kNameKey = "name";
-constexpr std::string_view kCoefficientsKey = "deg_per_deg";
-constexpr std::string_view kMinKey = "min_deg";
-constexpr std::string_view kMaxKey = "max_deg";
 
-/// "; did you mean 'x'?" when one candidate is close, else "".
-template <class Names>
-std::string suggestion(std::string_view word, const Names& candidates) {
-  return did_you_mean(word, std::span<const std::string_view>(candidates), '\'');
+/// The trunk axes' names as the keys of deg_per_deg (the CSV columns of the axes, posture.hpp).
+constexpr std::array<std::string_view, kTrunkAxisCount> axis_names() {
+  std::array<std::string_view, kTrunkAxisCount> names{};
+  for (std::size_t a = 0; a < kTrunkAxisCount; ++a)
+    names[a] = axis_name(kTrunkAxes[a]);
+  return names;
 }
 
 class Loader {
  public:
-  explicit Loader(const std::string& path) : path_(path) {}
+  explicit Loader(settings::SettingsFile& file) : f_(file) {}
 
-  Result<LinearKinematicMap> run(std::string_view text) {
-    toml::table document;
-    try {
-      document = toml::parse(text, path_);
-    } catch (const toml::parse_error& error) {
-      error_at(error.source(), fmt::format("invalid TOML: {}", error.description()));
-      return Result<LinearKinematicMap>::failure(std::move(diagnostics_));
-    }
-
-    const toml::array* joints = nullptr;
-    for (const auto& [key, node] : document) {
-      if (key.str() == kJointArrayKey) {
-        joints = node.as_array();
-        if (joints == nullptr || !joints->is_array_of_tables())
-          error_at(node.source(), "'joint' must be an array of tables, written [[joint]]");
-      } else if (key.str() == kDescriptionKey) {
-        if (!node.is_string()) error_at(node.source(), "'description' must be a string");
-      } else {
-        error_at(key.source(),
-                 fmt::format("unknown key '{}'{}", key.str(),
-                             suggestion(key.str(), std::array{kJointArrayKey, kDescriptionKey})));
-      }
-    }
-    if (joints == nullptr) {
-      if (!has_errors(diagnostics_))
-        error_at_file("no joints: the map needs one [[joint]] table per joint");
-      return Result<LinearKinematicMap>::failure(std::move(diagnostics_));
-    }
-    if (joints->is_array_of_tables())
-      for (const toml::node& entry : *joints)
-        read_joint(*entry.as_table());
+  Result<LinearKinematicMap> run() {
+    if (!f_.parsed()) return Result<LinearKinematicMap>::failure(f_.take_diagnostics());
+    std::string description;
+    bool joints_seen = false;
+    f_.read(f_.root(), "",
+            {settings::string("description", description).optional(),
+             settings::custom(kJointArrayKey,
+                              [this](const toml::node& node, const toml::key&) {
+                                if (!node.is_array_of_tables())
+                                  return f_.error(node,
+                                                  fmt::format("`joint` must be tables written "
+                                                              "[[joint]], not {}",
+                                                              settings::type_name(node)));
+                                for (const toml::node& entry : *node.as_array())
+                                  read_joint(*entry.as_table());
+                              })
+                 .because("one [[joint]] table per joint")
+                 .seen(joints_seen)});
 
     std::vector<std::string_view> missing;
     for (std::size_t j = 0; j < kJointCount; ++j)
       if (!defined_at_[j]) missing.push_back(kJointNames[j]);
     for (const auto& [name, where] : unknown_) {
-      std::string hint = suggestion(name, missing);
-      if (hint.empty()) hint = suggestion(name, kJointNames);
-      error_at(where, fmt::format("unknown joint '{}'{}", name, hint),
-               "joints are theta11 ... theta63 (arm i, joint j) and alpha1 ... alpha5 (the "
-               "column)");
+      // Prefer a joint the file lacks: "alpha6" is more likely alpha5 when alpha5 is missing.
+      const std::span<const std::string_view> candidates =
+          closest_name(name, missing) ? std::span<const std::string_view>(missing)
+                                      : std::span<const std::string_view>(kJointNames);
+      f_.unknown(where, "joint", name, "", candidates);
     }
-    if (!missing.empty() && joints->is_array_of_tables())
-      error_at_file(fmt::format("missing joint{} {}: every joint needs exactly one [[joint]] table",
-                                missing.size() == 1 ? "" : "s", fmt::join(missing, ", ")));
-
-    // In the order of the file (toml++ iterates keys sorted), whole-file ones last.
-    std::stable_sort(diagnostics_.begin(), diagnostics_.end(),
-                     [](const Diagnostic& a, const Diagnostic& b) {
-                       const auto key = [](const Diagnostic& d) {
-                         return std::pair{d.line == 0 ? UINT32_MAX : d.line, d.column};
-                       };
-                       return key(a) < key(b);
-                     });
-    if (has_errors(diagnostics_))
-      return Result<LinearKinematicMap>::failure(std::move(diagnostics_));
+    if (!missing.empty() && joints_seen && f_.root()[kJointArrayKey].is_array_of_tables())
+      f_.error_about_file(
+          fmt::format("missing joint{} {}: every joint needs exactly one "
+                      "[[joint]] table",
+                      missing.size() == 1 ? "" : "s", settings::listing(missing)));
+    if (!f_.ok()) return Result<LinearKinematicMap>::failure(f_.take_diagnostics());
     LinearKinematicMap map{coefficients_, limits_};
     check_clinical_range(map);
-    if (has_errors(diagnostics_))
-      return Result<LinearKinematicMap>::failure(std::move(diagnostics_));
-    return Result<LinearKinematicMap>::success(std::move(map), std::move(diagnostics_));
+    if (!f_.ok()) return Result<LinearKinematicMap>::failure(f_.take_diagnostics());
+    return Result<LinearKinematicMap>::success(std::move(map), f_.take_diagnostics());
   }
 
  private:
   void read_joint(const toml::table& entry) {
-    const toml::node* name_node = entry.get(kNameKey);
-    if (name_node == nullptr) {
-      error_at(entry.source(), "[[joint]] without a 'name'");
-      return;
+    const toml::node* name_node = entry.get("name");
+    std::optional<std::size_t> index;
+    std::string where = "[[joint]]";
+    if (const std::optional<std::string_view> name =
+            name_node ? name_node->value<std::string_view>() : std::nullopt) {
+      index = joint_index(*name);
+      if (!index) {
+        // Reported once every entry is read, so that the suggestion can prefer a missing joint.
+        unknown_.push_back({std::string(*name), name_node->source()});
+        return;
+      }
+      where = fmt::format("[[joint]] `{}`", *name);
+      if (defined_at_[*index]) {
+        f_.error_with_note(name_node->source(), fmt::format("joint `{}` is defined twice", *name),
+                           *defined_at_[*index], "first defined here");
+        return;
+      }
+      defined_at_[*index] = name_node->source();
     }
-    const std::optional<std::string_view> name = name_node->value<std::string_view>();
-    if (!name) {
-      error_at(name_node->source(), "'name' must be a string, e.g. name = \"alpha1\"");
-      return;
-    }
-    const std::optional<std::size_t> index = joint_index(*name);
-    if (!index) {
-      // Reported once every entry is read, so that the suggestion can prefer a missing joint.
-      unknown_.push_back({std::string(*name), name_node->source()});
-      return;
-    }
-    if (defined_at_[*index]) {
-      Diagnostic duplicate = at(Severity::error, name_node->source(),
-                                fmt::format("joint '{}' is defined twice", *name));
-      duplicate.notes.push_back(at(Severity::note, *defined_at_[*index], "first defined here"));
-      diagnostics_.push_back(std::move(duplicate));
-      return;
-    }
-    defined_at_[*index] = name_node->source();
-
-    for (const auto& [key, node] : entry) {
-      const std::string_view k = key.str();
-      if (k != kNameKey && k != kCoefficientsKey && k != kMinKey && k != kMaxKey)
-        error_at(
-            key.source(),
-            fmt::format("unknown key '{}' in joint '{}'{}", k, *name,
-                        suggestion(k, std::array{kNameKey, kCoefficientsKey, kMinKey, kMaxKey})));
-    }
-
+    std::string name;
+    std::array<double, kTrunkAxisCount> gains{};
+    double min_deg = 0.0, max_deg = 0.0;
+    constexpr std::array<std::string_view, kTrunkAxisCount> kAxes = axis_names();
+    const std::size_t errors_before = f_.error_count();
+    f_.read(entry, where,
+            {settings::string("name", name),
+             settings::per_name("deg_per_deg", kAxes, "trunk axis", true, gains,
+                                settings::Range::any(), "deg/deg")
+                 .because("degrees of joint per degree of each trunk axis"),
+             settings::real("min_deg", min_deg, settings::Range::any(), "deg"),
+             settings::real("max_deg", max_deg, settings::Range::any(), "deg")});
+    if (!index || f_.error_count() != errors_before) return;
     const auto row = static_cast<Eigen::Index>(*index);
-    if (const toml::node* node = entry.get(kCoefficientsKey); node == nullptr) {
-      error_at(entry.source(),
-               fmt::format("joint '{}' has no '{}' (degrees of joint per degree of each trunk "
-                           "axis, e.g. deg_per_deg = {{ flexion = 0.5, side_flexion = 0.0, "
-                           "rotation = 0.0 }})",
-                           *name, kCoefficientsKey));
-    } else if (const toml::table* gains = node->as_table(); gains == nullptr) {
-      error_at(node->source(),
-               fmt::format("'{}' must be a table of the three trunk axes", kCoefficientsKey));
-    } else {
-      for (const auto& [key, value] : *gains) {
-        const bool is_axis = std::any_of(kTrunkAxes.begin(), kTrunkAxes.end(),
-                                         [&](TrunkAxis a) { return axis_name(a) == key.str(); });
-        if (!is_axis) {
-          std::array<std::string_view, kTrunkAxisCount> axes{};
-          for (std::size_t a = 0; a < kTrunkAxisCount; ++a)
-            axes[a] = axis_name(kTrunkAxes[a]);
-          error_at(key.source(), fmt::format("unknown trunk axis '{}' in joint '{}'{}", key.str(),
-                                             *name, suggestion(key.str(), axes)));
-        }
-      }
-      for (std::size_t a = 0; a < kTrunkAxisCount; ++a) {
-        const std::string_view axis = axis_name(kTrunkAxes[a]);
-        const toml::node* value = gains->get(axis);
-        if (value == nullptr) {
-          error_at(node->source(),
-                   fmt::format("joint '{}' has no coefficient for '{}'", *name, axis));
-          continue;
-        }
-        if (const std::optional<double> gain = number(*value, axis, *name))
-          coefficients_(row, static_cast<Eigen::Index>(a)) = *gain;
-      }
+    for (std::size_t a = 0; a < kTrunkAxisCount; ++a)
+      coefficients_(row, static_cast<Eigen::Index>(a)) = gains[a];
+    limits_[*index] = {min_deg, max_deg};
+    if (min_deg >= max_deg) {
+      f_.error(*entry.get("min_deg"),
+               fmt::format("`min_deg`{} = {:g} must be below `max_deg` = {:g}",
+                           settings::SettingsFile::in(where), min_deg, max_deg));
+    } else if (min_deg > 0.0 || max_deg < 0.0) {
+      f_.error(*entry.get(min_deg > 0.0 ? "min_deg" : "max_deg"),
+               fmt::format("the limits{} [{:g}, {:g}] deg exclude 0, the joint's angle in the "
+                           "neutral posture",
+                           settings::SettingsFile::in(where), min_deg, max_deg));
     }
-
-    const std::optional<double> min_deg = required_number(entry, kMinKey, *name);
-    const std::optional<double> max_deg = required_number(entry, kMaxKey, *name);
-    if (!min_deg || !max_deg) return;
-    limits_[*index] = {*min_deg, *max_deg};
-    if (*min_deg >= *max_deg) {
-      error_at(entry.get(kMinKey)->source(),
-               fmt::format("joint '{}': min_deg ({:g}) must be below max_deg ({:g})", *name,
-                           *min_deg, *max_deg));
-    } else if (*min_deg > 0.0 || *max_deg < 0.0) {
-      error_at(entry.get(*min_deg > 0.0 ? kMinKey : kMaxKey)->source(),
-               fmt::format("joint '{}': its limits [{:g}, {:g}] exclude 0, the joint's angle in "
-                           "the neutral posture",
-                           *name, *min_deg, *max_deg));
-    }
-  }
-
-  std::optional<double> required_number(const toml::table& entry, std::string_view key,
-                                        std::string_view joint) {
-    const toml::node* node = entry.get(key);
-    if (node == nullptr) {
-      error_at(entry.source(), fmt::format("joint '{}' has no '{}'", joint, key));
-      return std::nullopt;
-    }
-    return number(*node, key, joint);
-  }
-
-  /// A finite integer or floating-point value.
-  std::optional<double> number(const toml::node& node, std::string_view key,
-                               std::string_view joint) {
-    std::optional<double> value;
-    if (node.is_floating_point() || node.is_integer()) value = node.value<double>();
-    if (!value) {
-      error_at(node.source(), fmt::format("'{}' of joint '{}' must be a number", key, joint));
-      return std::nullopt;
-    }
-    if (!std::isfinite(*value)) {
-      error_at(node.source(),
-               fmt::format("'{}' of joint '{}' must be a finite number", key, joint));
-      return std::nullopt;
-    }
-    return value;
   }
 
   /// Every posture the clinical maxima allow (paper §2.4) must be within the joints' limits,
@@ -248,46 +154,15 @@ class Loader {
     for (std::size_t j = 0; j < kJointCount; ++j) {
       const JointLimit& limit = limits_[j];
       if (limit.contains(needed[j].min_deg) && limit.contains(needed[j].max_deg)) continue;
-      error_at(*defined_at_[j],
-               fmt::format("joint '{}': the clinical maxima need [{:.1f}, {:.1f}] deg but its "
-                           "limits are [{:g}, {:g}]",
+      f_.error(*defined_at_[j],
+               fmt::format("joint `{}`: the clinical maxima need [{:.1f}, {:.1f}] deg but its "
+                           "limits are [{:g}, {:g}] deg",
                            kJointNames[j], needed[j].min_deg, needed[j].max_deg, limit.min_deg,
                            limit.max_deg));
     }
   }
 
-  Diagnostic at(Severity severity, const toml::source_region& where, std::string message) const {
-    Diagnostic d;
-    d.severity = severity;
-    d.path = path_;
-    d.line = static_cast<std::uint32_t>(where.begin.line);
-    d.column = static_cast<std::uint32_t>(where.begin.column);
-    d.message = std::move(message);
-    return d;
-  }
-
-  void error_at(const toml::source_region& where, std::string message, std::string note = {}) {
-    Diagnostic d = at(Severity::error, where, std::move(message));
-    if (!note.empty()) {
-      Diagnostic n = d;
-      n.severity = Severity::note;
-      n.line = 0;
-      n.column = 0;
-      n.message = std::move(note);
-      d.notes.push_back(std::move(n));
-    }
-    diagnostics_.push_back(std::move(d));
-  }
-
-  void error_at_file(std::string message) {
-    Diagnostic d;
-    d.path = path_;
-    d.message = std::move(message);
-    diagnostics_.push_back(std::move(d));
-  }
-
-  const std::string& path_;
-  Diagnostics diagnostics_;
+  settings::SettingsFile& f_;
   KinematicCoefficients coefficients_ = KinematicCoefficients::Zero();
   JointLimits limits_{};
   std::array<std::optional<toml::source_region>, kJointCount> defined_at_{};
@@ -298,25 +173,13 @@ class Loader {
 
 Result<LinearKinematicMap> parse_linear_kinematic_map(std::string_view toml,
                                                       const std::string& path) {
-  return Loader{path}.run(toml);
+  settings::SettingsFile file = settings::SettingsFile::parse(toml, path);
+  return Loader{file}.run();
 }
 
 Result<LinearKinematicMap> load_linear_kinematic_map(const std::filesystem::path& path) {
-  const auto cannot_read = [&](std::string_view reason) {
-    Diagnostic d;
-    d.path = path.string();
-    d.message = fmt::format("cannot read the kinematic map: {}", reason);
-    return Result<LinearKinematicMap>::failure({std::move(d)});
-  };
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) return cannot_read("it is a directory");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in.is_open()) return cannot_read(errno != 0 ? std::strerror(errno) : "cannot open it");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return cannot_read(std::strerror(errno));
-  return parse_linear_kinematic_map(text.str(), path.string());
+  settings::SettingsFile file = settings::SettingsFile::read(path);
+  return Loader{file}.run();
 }
 
 }  // namespace dorsa::engine

@@ -118,7 +118,7 @@ TEST(ControllerSettings, ValidTextParsesWithoutDiagnostics) {
 TEST(ControllerSettings, InvalidTomlSaysWhere) {
   const Diagnostic d = first_error(parse(replace(kValid, "kd = 0.0", "kd = = 0.0")));
   EXPECT_EQ(d.line, 8u);
-  EXPECT_NE(d.message.find("invalid TOML"), std::string::npos);
+  EXPECT_NE(d.message.find("not valid TOML"), std::string::npos);
   EXPECT_EQ(d.path, "test.toml");
 }
 
@@ -133,14 +133,15 @@ TEST(ControllerSettings, UnknownKeyWithSuggestion) {
 
 TEST(ControllerSettings, UnknownTopLevelTable) {
   const Diagnostic d = first_error(parse(kValid + "[differentiater]\n"));
-  EXPECT_NE(d.message.find("did you mean `differentiator`?"), std::string::npos);
+  EXPECT_EQ(d.message, "unknown table [differentiater]; did you mean [differentiator]?");
 }
 
 TEST(ControllerSettings, WrongTypes) {
   Diagnostic d = first_error(parse(replace(kValid, "r1_duty = 0.006", "r1_duty = \"0.006\"")));
   EXPECT_EQ(d.line, 5u);
   EXPECT_EQ(d.column, 11u);
-  EXPECT_NE(d.message.find("`r1_duty` must be a number, not a string"), std::string::npos);
+  EXPECT_NE(d.message.find("`r1_duty` in [feedback] must be a number, not a string"),
+            std::string::npos);
   d = first_error(parse(replace(kValid, "model_terms = true", "model_terms = 1")));
   EXPECT_EQ(d.line, 12u);
   EXPECT_NE(d.message.find("must be true or false, not an integer"), std::string::npos);

@@ -59,10 +59,10 @@ TEST(Bodies, ABrokenProfileSaysWhereAndWhy) {
   std::string all;
   for (const Diagnostic& d : profile.diagnostics)
     all += fmt::format("{}:{}: {}\n", d.line, d.column, d.message);
-  EXPECT_NE(all.find("'mass_kg' in [segments.lumbar] is -8.7, outside [0.01, 200]"),
+  EXPECT_NE(all.find("`mass_kg` in [segments.lumbar] = -8.7 kg is outside [0.01, 200] kg"),
             std::string::npos)
       << all;
-  EXPECT_NE(all.find("unknown key 'factr' in [guarding]; did you mean 'factor'?"),
+  EXPECT_NE(all.find("unknown key `factr` in [guarding]; did you mean `factor`?"),
             std::string::npos)
       << all;
   std::filesystem::remove(file);

@@ -61,10 +61,12 @@ TEST(Motors, BadFilesAreClearErrors) {
   std::string all;
   for (const Diagnostic& d : motors.diagnostics)
     all += fmt::format("{}:{}: {}\n", d.line, d.column, d.message);
-  EXPECT_NE(all.find("6:19: 'gear_efficiency' in group 'column' is 1.5, outside [0.05, 1]"),
+  EXPECT_NE(all.find("6:19: `gear_efficiency` in [[group]] `column` = 1.5 is outside [0.05, 1]"),
             std::string::npos)
       << all;
-  EXPECT_NE(all.find("unknown joint 'alpha9' in group 'column'"), std::string::npos) << all;
+  EXPECT_NE(all.find("unknown joint `alpha9` in [[group]] `column`; did you mean `alpha1`?"),
+            std::string::npos)
+      << all;
   std::filesystem::remove(file);
 
   auto missing = load_joint_motors(models_dir() / "no-such-motors.toml");

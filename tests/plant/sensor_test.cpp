@@ -187,6 +187,40 @@ TEST(Sensors, AReadingAtTheEndOfItsRangeIsASensorFault) {
   EXPECT_TRUE(chain.saturated());
 }
 
+/// models/sensors.toml with the digital filter's cut-off changed, read back.
+Result<SensorSettings> with_digital_cutoff(const std::string& cutoff) {
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / "dorsa-sensors-nyquist.toml";
+  std::ifstream in(models_dir() / kSensorsFile);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t digital = text.find("[digital_filter]");
+  const std::size_t at = text.find("cutoff_Hz = 25.0", digital);
+  text.replace(at, 16, "cutoff_Hz = " + cutoff);
+  std::ofstream(file) << text;
+  Result<SensorSettings> s = load_sensor_settings(file);
+  std::filesystem::remove(file);
+  return s;
+}
+
+TEST(Sensors, ADigitalCutOffAtOrAboveHalfTheSampleRateIsRefused) {
+  // tan(π f_c T) wraps at f_c = 1/(2T) = 50 Hz: 1 kHz gave K ≈ 0, a filter that never moves.
+  for (const std::string cutoff : {"50.0", "1000.0"}) {
+    const Result<SensorSettings> s = with_digital_cutoff(cutoff);
+    ASSERT_FALSE(s.ok()) << cutoff;
+    ASSERT_EQ(s.diagnostics.size(), 1u);
+    EXPECT_NE(s.diagnostics[0].message.find("`cutoff_Hz` in [digital_filter] = " + cutoff.substr(
+                                                0, cutoff.find('.')) +
+                                            " Hz is outside [0.1, 50) Hz"),
+              std::string::npos)
+        << s.diagnostics[0].message;
+    EXPECT_NE(s.diagnostics[0].message.find("Nyquist"), std::string::npos);
+  }
+  const Result<SensorSettings> below = with_digital_cutoff("49.0");
+  ASSERT_TRUE(below.ok());
+  const DigitalLowPass filter(below.value->digital_cutoff_Hz, below.value->sample_period_s);
+  EXPECT_GT(filter.b, 0.9);  // close to Nyquist the filter passes nearly everything
+}
+
 TEST(Sensors, BadSettingsAreClearErrors) {
   const std::filesystem::path file = std::filesystem::temp_directory_path() / "dorsa-sensors.toml";
   {
@@ -201,11 +235,17 @@ TEST(Sensors, BadSettingsAreClearErrors) {
   std::string all;
   for (const Diagnostic& d : s.diagnostics)
     all += d.message + "\n";
-  EXPECT_NE(all.find("unknown key 'cutof_Hz' in [analog_filter]; did you mean 'cutoff_Hz'?"),
+  EXPECT_NE(all.find("unknown key `cutof_Hz` in [analog_filter]; did you mean `cutoff_Hz`?"),
             std::string::npos)
       << all;
-  EXPECT_NE(all.find("unknown joint 'theta64'"), std::string::npos) << all;
-  EXPECT_NE(all.find("no gear ratio for joint 'theta63'"), std::string::npos) << all;
+  EXPECT_NE(all.find("unknown joint `theta64` in [potentiometer.turns_per_joint_turn]; did you "
+                     "mean `theta63`?"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("missing `theta63` in [potentiometer.turns_per_joint_turn]: every one needs "
+                     "a value"),
+            std::string::npos)
+      << all;
   std::filesystem::remove(file);
 }
 

@@ -40,18 +40,19 @@ Read read(std::string_view text) {
   Example& e = r.value;
   SettingsFile file = SettingsFile::parse(text, "x.toml");
   if (file.parsed())
-    file.read(file.root(), "",
-              {string("description", e.description).optional(),
-               table("sampling", {real("period_s", e.period_s, Range::closed(1e-4, 1.0), "s"),
-                                  integer("frames", e.frames, Range::closed(1, 100)).optional(),
-                                  boolean("enabled", e.enabled).optional(),
-                                  choice("scheme", e.scheme, kSchemes).optional()}),
-               table("body", {strings("joints", e.joints).optional(),
-                              reals("com_m", e.com_m, Range::closed(-1.0, 1.0), "m").optional(),
-                              per_name("ratios", kNames, true, e.ratios, Range::more_than(0.0))
-                                  .optional()
-                                  .seen(e.ratios_seen)})
-                   .optional()});
+    file.read(
+        file.root(), "",
+        {string("description", e.description).optional(),
+         table("sampling", {real("period_s", e.period_s, Range::closed(1e-4, 1.0), "s"),
+                            integer("frames", e.frames, Range::closed(1, 100)).optional(),
+                            boolean("enabled", e.enabled).optional(),
+                            choice("scheme", e.scheme, kSchemes).optional()}),
+         table("body", {strings("joints", e.joints).optional(),
+                        reals("com_m", e.com_m, Range::closed(-1.0, 1.0), "m").optional(),
+                        per_name("ratios", kNames, "joint", true, e.ratios, Range::more_than(0.0))
+                            .optional()
+                            .seen(e.ratios_seen)})
+             .optional()});
   r.ok = file.ok();
   r.diagnostics = file.take_diagnostics();
   return r;
@@ -125,7 +126,7 @@ TEST(SettingsFile, ValuesOutOfRangeNameTheRangeAndUnit) {
   EXPECT_EQ(messages(read("[sampling]\nperiod_s = 2\n")),
             "2:12 `period_s` in [sampling] = 2 s is outside [0.0001, 1] s\n");
   EXPECT_EQ(messages(read("[sampling]\nperiod_s = nan\n")),
-            "2:12 `period_s` in [sampling] = nan s is outside [0.0001, 1] s\n");
+            "2:12 `period_s` in [sampling] must be a finite number, not nan\n");
   EXPECT_EQ(messages(read("[sampling]\nperiod_s = 0.01\n[body]\ncom_m = [0, 2, 0]\n")),
             "4:13 `com_m` in [body] = 2 m is outside [-1, 1] m\n");
 }
@@ -140,7 +141,7 @@ TEST(SettingsFile, PerNameTablesCheckNamesValuesAndCompleteness) {
   EXPECT_EQ(messages(read("[sampling]\nperiod_s = 0.01\n[body.ratios]\nalpha1 = 1\nalpah2 = 2\n"
                           "theta11 = -1\n")),
             "3:1 missing `alpha2` in [body.ratios]: every one needs a value\n"
-            "5:1 unknown name `alpah2` in [body.ratios]; did you mean `alpha2`?\n"
+            "5:1 unknown joint `alpah2` in [body.ratios]; did you mean `alpha2`?\n"
             "6:11 `theta11` in [body.ratios] = -1 is outside > 0\n");
 }
 
