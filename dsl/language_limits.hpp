@@ -4,6 +4,8 @@
 
 #include <cstddef>
 
+#include "dsl/plan/control_period.hpp"
+
 namespace dorsa::dsl {
 
 /// Larger files are refused before reading (a script of 10,000 lines is ~250 KiB).
@@ -12,8 +14,8 @@ inline constexpr std::size_t kMaxScriptBytes = 16u << 20;
 /// Blocks inside blocks: deeper is refused before parsing (the parser is recursive descent).
 inline constexpr std::size_t kMaxNestingDepth = 32;
 
-/// One control tick of the engine (T = 0.01 s): no segment can be shorter.
-inline constexpr double kControlTick_s = 0.01;
+/// One control tick of the engine (T, dsl/plan/control_period.hpp): no segment can be shorter.
+inline constexpr double kControlTick_s = kControlPeriod_s;
 /// Longest movement or hold.
 inline constexpr double kMaxSegmentDuration_s = 600.0;
 /// A hold longer than this is legal but suspicious (warning).

@@ -1,4 +1,5 @@
 add_library(dorsa_engine_loop STATIC
+  control_period.cpp
   pacer.cpp
   simulation.cpp
   therapy_loop.cpp

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "engine/control/controller_settings.hpp"
+#include "engine/loop/control_period.hpp"
 #include "engine/safety/safety_settings.hpp"
 
 namespace dorsa::engine {
@@ -41,6 +42,8 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
   Result<ControllerSet> controllers =
       ControllerSet::create(std::move(*settings.value), (*plant.value)->motors(), spec.period_s);
   if (!controllers.ok()) return fail_with<std::unique_ptr<Simulation>>(controllers);
+  if (Diagnostics d = check_control_period(**plant.value, *controllers.value); has_errors(d))
+    return Out::failure(std::move(d));
   Result<SafetySettings> safety =
       load_safety_settings(spec.models_dir / std::string(kSafetySettingsFile));
   if (!safety.ok()) return fail_with<std::unique_ptr<Simulation>>(safety);
@@ -49,8 +52,8 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
                      std::move(*plant.value), std::move(*controllers.value), *safety.value)));
 }
 
-LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands, LoopSettings settings) {
-  settings.period_s = spec_.period_s;
+LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands,
+                           const LoopSettings& settings) {
   SafetySupervisor supervisor(safety_, joint_limits_);
   const LoopParts parts{plan_,        references_, *plant_, plant_.get(), plant_->nominal_model(),
                         controllers_, supervisor,  sink,    commands};

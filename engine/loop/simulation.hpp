@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "dsl/plan/control_period.hpp"
 #include "dsl/plan/diagnostic.hpp"
 #include "dsl/plan/kinematic_map.hpp"
 #include "dsl/plan/plan.hpp"
@@ -22,8 +23,8 @@ struct SimulationSpec {
   std::filesystem::path models_dir;
   std::string body = "medium";  ///< a profile of models/patients/ (dummy or volunteer)
   std::string controller{kDefaultController};
-  PlantOptions plant;      ///< seed, perturbation, noise, guarding
-  double period_s = 0.01;  ///< T of the controllers and the loop
+  PlantOptions plant;                  ///< seed, perturbation, noise, guarding
+  double period_s = kControlPeriod_s;  ///< T: the controllers are made for it, the loop ticks at it
 };
 
 class Simulation {
@@ -34,9 +35,8 @@ class Simulation {
                                                                    const KinematicMap& map,
                                                                    const SimulationSpec& spec);
 
-  /// Runs the therapy once, from rest to rest, at the spec's period (settings.period_s is
-  /// ignored: the controllers were made for that T).
-  LoopResult run(TelemetrySink& sink, OperatorCommands& commands, LoopSettings settings);
+  /// Runs the therapy once, from rest to rest, at the spec's period.
+  LoopResult run(TelemetrySink& sink, OperatorCommands& commands, const LoopSettings& settings);
 
   [[nodiscard]] const Plan& plan() const { return plan_; }
   [[nodiscard]] const ReferenceTrajectory& references() const { return references_; }

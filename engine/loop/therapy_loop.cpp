@@ -77,7 +77,7 @@ std::string_view event_kind_name(LoopEventKind kind) {
 }
 
 LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
-  const double T = settings.period_s;
+  const double T = parts.controllers.sample_s();
   const Plan& plan = parts.plan;
   PlanClock clock(settings.ramp_s);
   Pacer pacer(T, settings.realtime);

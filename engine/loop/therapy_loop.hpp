@@ -19,8 +19,9 @@
 namespace dorsa::engine {
 
 struct LoopSettings {
-  double period_s = 0.01;  ///< T (§3.2: 0.01 s on the prototype's microcontrollers)
-  bool realtime = false;   ///< paced by the clock; else as fast as the plant integrates
+  // No period here: the loop ticks at the T its controllers were made for
+  // (ControllerSet::sample_s), so that the two cannot disagree.
+  bool realtime = false;  ///< paced by the clock; else as fast as the plant integrates
   /// A pause or a controlled stop slows plan time to a halt over this long (plan_clock.hpp).
   double ramp_s = 1.0;
   /// After a controlled stop has halted, the orthosis is held this long before the drive is cut.

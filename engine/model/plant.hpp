@@ -33,6 +33,13 @@ struct PlantHealth {
   std::string detail;  ///< for the event log
 };
 
+/// How often a plant's sensors convert, and the file that says so (for the message when it is
+/// not the control period T).
+struct PlantSampling {
+  double period_s = 0.0;
+  std::string settings_path;
+};
+
 class Plant {
  public:
   virtual ~Plant() = default;
@@ -47,6 +54,10 @@ class Plant {
   virtual void advance(double dt_s) = 0;
 
   virtual PlantHealth health() const = 0;
+
+  /// The sensors' conversion period when the plant has one of its own (checked against T when a
+  /// run is prepared, engine/loop/control_period.hpp); none when it samples whenever asked.
+  virtual std::optional<PlantSampling> sampling() const { return std::nullopt; }
 };
 
 /// What only a simulator knows. Recorded beside the telemetry (to report velocity-estimation

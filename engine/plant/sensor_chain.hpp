@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <random>
+#include <string>
 #include <string_view>
 
 #include "dsl/plan/diagnostic.hpp"
@@ -29,6 +30,7 @@ struct SensorSettings {
   double pad_range_N = 200.0;                                  ///< the force channel spans ±range
   int pad_adc_bits = 10;
   double pad_noise_N = 0.3;  ///< RMS noise at the ADC input
+  std::string path;          ///< the file read, for messages about these settings
 
   /// One ADC step seen at joint j, degrees.
   [[nodiscard]] double joint_step_deg(std::size_t j) const;

@@ -62,6 +62,9 @@ class SimulatedOrthosis final : public SimulatedPlant {
   /// the analog filters follow every step, the ADCs sample every sensor period.
   void advance(double dt_s) override;
   PlantHealth health() const override { return health_; }
+  std::optional<PlantSampling> sampling() const override {
+    return PlantSampling{sensors_.settings().sample_period_s, sensors_.settings().path};
+  }
 
   // SimulatedPlant: what only tests and the truth columns of a recording may read.
   PlantTruth truth() const override;

@@ -11,3 +11,7 @@ dorsa_add_test(loop_closed_loop_test
   SOURCES closed_loop_test.cpp
   LIBS dorsa_engine_loop dorsa_dsl
   PROPERTIES LABELS closed-loop TIMEOUT 120)
+dorsa_add_test(loop_control_period_test
+  SOURCES control_period_test.cpp
+  LIBS dorsa_engine_loop dorsa_dsl
+  PROPERTIES LABELS loop TIMEOUT 60)
