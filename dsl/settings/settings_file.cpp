@@ -304,12 +304,14 @@ void SettingsFile::error_about_file(std::string message) {
 
 void SettingsFile::error_with_note(const toml::source_region& where, std::string message,
                                    const toml::source_region& note_at, std::string note) {
+  const std::size_t before = diagnostics_.size();
   add(Severity::error, where, std::move(message));
+  if (diagnostics_.size() == before) return;  // said already
   Diagnostic n;
   n.severity = Severity::note;
   n.path = path_;
   n.line = static_cast<std::uint32_t>(note_at.begin.line);
-  n.column = static_cast<std::uint32_t>(note_at.begin.column);
+  n.column = n.line == 0 ? 0 : static_cast<std::uint32_t>(note_at.begin.column);
   n.length = extent(note_at);
   n.message = std::move(note);
   diagnostics_.back().notes.push_back(std::move(n));
@@ -364,7 +366,8 @@ void SettingsFile::read(const toml::table& table, std::string_view name,
     const std::string why = !numeric && !f.why.empty() ? std::string(f.why) : std::string{};
     std::string message;
     if (is_table)
-      message = fmt::format("missing table {}", table_title(name, f.key));
+      message = fmt::format("missing table {}{}", table_title(name, f.key),
+                            f.why.empty() ? std::string{} : fmt::format(" ({})", f.why));
     else if (f.kind == Kind::custom)
       message = fmt::format("missing `{}`{}{}", f.key, in(name),
                             why.empty() ? std::string{} : fmt::format(" ({})", why));
@@ -476,10 +479,11 @@ void SettingsFile::read_value(const toml::node& node, const toml::key& key,
       const toml::table& t = *node.as_table();
       const std::string name = dotted(table_name, k);
       std::vector<bool> given(f.words.size(), false);
+      std::vector<const toml::key*> unknown_names;
       for (auto&& [item_key, item] : t) {
         const auto it = std::find(f.words.begin(), f.words.end(), item_key.str());
         if (it == f.words.end()) {
-          unknown(item_key.source(), f.noun, item_key.str(), name, f.words);
+          unknown_names.push_back(&item_key);
           continue;
         }
         const auto index = static_cast<std::size_t>(it - f.words.begin());
@@ -498,10 +502,15 @@ void SettingsFile::read_value(const toml::node& node, const toml::key& key,
         }
         f.set_named(index, v);
       }
+      std::vector<std::string_view> missing;
+      for (std::size_t i = 0; i < given.size(); ++i)
+        if (!given[i]) missing.push_back(f.words[i]);
+      // A misspelt name is most likely one the table lacks (theta64 for a missing theta63).
+      for (const toml::key* k : unknown_names)
+        unknown(k->source(), f.noun, k->str(), name,
+                closest_name(k->str(), missing) ? std::span<const std::string_view>(missing)
+                                                : std::span<const std::string_view>(f.words));
       if (f.all_names) {
-        std::vector<std::string_view> missing;
-        for (std::size_t i = 0; i < given.size(); ++i)
-          if (!given[i]) missing.push_back(f.words[i]);
         if (!missing.empty())
           error(t.source(),
                 fmt::format("missing {}{}: every one needs a value", listing(missing), in(name)));

@@ -83,7 +83,11 @@ class Loader {
       const std::span<const std::string_view> candidates =
           closest_name(name, missing) ? std::span<const std::string_view>(missing)
                                       : std::span<const std::string_view>(kJointNames);
-      f_.unknown(where, "joint", name, "", candidates);
+      f_.error_with_note(where,
+                         fmt::format("unknown joint `{}`{}", name, did_you_mean(name, candidates)),
+                         toml::source_region{},
+                         "joints are theta11 ... theta63 (arm i, joint j) and alpha1 ... alpha5 "
+                         "(the column)");
     }
     if (!missing.empty() && joints_seen && f_.root()[kJointArrayKey].is_array_of_tables())
       f_.error_about_file(
@@ -137,13 +141,13 @@ class Loader {
     limits_[*index] = {min_deg, max_deg};
     if (min_deg >= max_deg) {
       f_.error(*entry.get("min_deg"),
-               fmt::format("`min_deg`{} = {:g} must be below `max_deg` = {:g}",
+               fmt::format("`min_deg`{} = {:g} deg must be below `max_deg` = {:g} deg",
                            settings::SettingsFile::in(where), min_deg, max_deg));
     } else if (min_deg > 0.0 || max_deg < 0.0) {
       f_.error(*entry.get(min_deg > 0.0 ? "min_deg" : "max_deg"),
-               fmt::format("the limits{} [{:g}, {:g}] deg exclude 0, the joint's angle in the "
+               fmt::format("the limits [{:g}, {:g}] deg{} exclude 0, the joint's angle in the "
                            "neutral posture",
-                           settings::SettingsFile::in(where), min_deg, max_deg));
+                           min_deg, max_deg, settings::SettingsFile::in(where)));
     }
   }
 

@@ -123,7 +123,12 @@ TEST(ControllerSettings, InvalidTomlSaysWhere) {
 }
 
 TEST(ControllerSettings, UnknownKeyWithSuggestion) {
-  const Diagnostic d = first_error(parse(replace(kValid, "r1_duty = 0.006", "r1_dutty = 0.006")));
+  const Result<ControllerSettings> r =
+      parse(replace(kValid, "r1_duty = 0.006", "r1_dutty = 0.006"));
+  // In the file's order: the missing r1_duty at the [feedback] header, then the unknown key.
+  ASSERT_EQ(r.diagnostics.size(), 2u);
+  EXPECT_EQ(r.diagnostics[0].message, "missing `r1_duty` in [feedback] (a number)");
+  const Diagnostic& d = r.diagnostics[1];
   EXPECT_EQ(d.line, 5u);
   EXPECT_EQ(d.column, 1u);
   EXPECT_EQ(d.length, 8u);

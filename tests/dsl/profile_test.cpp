@@ -77,10 +77,10 @@ TEST(PatientProfile, TomlSyntaxErrorsHaveTheirPosition) {
 TEST(PatientProfile, UnknownKeysGetASuggestion) {
   const Result<PatientProfile> r =
       load("id = \"p1\"\nspeed_limit = 5\n[maxima]\nflexion = 40\nelbow_deg = 3\n");
-  EXPECT_EQ(errors(r),
-            (std::vector<std::string>{
-                "unknown key `speed_limit`; did you mean `speed_limit_deg_s`?",
-                "unknown key `flexion`; did you mean `flexion_deg`?", "unknown key `elbow_deg`"}));
+  EXPECT_EQ(errors(r), (std::vector<std::string>{
+                           "unknown key `speed_limit`; did you mean `speed_limit_deg_s`?",
+                           "unknown key `flexion` in [maxima]; did you mean `flexion_deg`?",
+                           "unknown key `elbow_deg` in [maxima]"}));
   EXPECT_EQ(r.diagnostics[0].line, 2u);
   EXPECT_EQ(r.diagnostics[0].column, 1u);
   EXPECT_EQ(r.diagnostics[0].length, 11u);
@@ -89,12 +89,12 @@ TEST(PatientProfile, UnknownKeysGetASuggestion) {
 TEST(PatientProfile, WrongTypesAreErrors) {
   const Result<PatientProfile> r =
       load("id = 42\nname = 3\nmass_kg = \"heavy\"\nforce_limit_N = true\nmaxima = 5\n");
-  EXPECT_EQ(
-      errors(r),
-      (std::vector<std::string>{
-          "`id` must be a string in double quotes", "`name` must be a string in double quotes",
-          "`mass_kg` must be a number (kg)", "`force_limit_N` must be a number (N)",
-          "`maxima` must be a table: `[maxima]` followed by `flexion_deg = 45`, …"}));
+  EXPECT_EQ(errors(r),
+            (std::vector<std::string>{"`id` must be a string, not an integer",
+                                      "`name` must be a string, not an integer",
+                                      "`mass_kg` must be a number (kg), not a string",
+                                      "`force_limit_N` must be a number (N), not a boolean",
+                                      "`maxima` must be a table, not an integer"}));
 }
 
 TEST(PatientProfile, ValuesAreBounded) {
@@ -110,15 +110,20 @@ rotation_left_deg = -3
 )");
   EXPECT_EQ(errors(r),
             (std::vector<std::string>{
-                "a height of 172 m is implausible: it must be between 0.5 and 2.5 m",
-                "a mass of 0 kg is implausible: it must be between 10 and 400 kg",
-                "a speed limit must be above 0 deg/s",
-                "a force limit of 120 N is above the lowest ISO/TS 15066 quasi-static limit of "
-                "the regions the pads press (abdomen), 110 N",
-                "flexion of 70° is beyond the clinical maximum of 60°",
-                "a maximum must be above 0°; to keep extension out of this patient's therapies, "
-                "do not write it in their scripts",
-                "a maximum must be above 0°; to keep rotation to the left out of this patient's "
+                "`height_m` = 172 m is outside [0.5, 2.5] m: not a plausible height (cm for m?)",
+                "`mass_kg` = 0 kg is outside [10, 400] kg: not a plausible mass (g for kg?)",
+                "`speed_limit_deg_s` = 0 deg/s is outside (0, 30] deg/s: at most what the "
+                "orthosis may move at",
+                "`force_limit_N` = 120 N is outside (0, 110] N: at most the lowest ISO/TS 15066 "
+                "quasi-static limit of the regions the pads press (abdomen)",
+                "`flexion_deg` in [maxima] = 70 deg is outside (0, 60] deg: at most the clinical "
+                "maximum of flexion; to keep flexion out of this patient's therapies, do not "
+                "write it in their scripts",
+                "`extension_deg` in [maxima] = 0 deg is outside (0, 35] deg: at most the clinical "
+                "maximum of extension; to keep extension out of this patient's therapies, do not "
+                "write it in their scripts",
+                "`rotation_left_deg` in [maxima] = -3 deg is outside (0, 18] deg: at most the "
+                "clinical maximum of rotation to the left; to keep it out of this patient's "
                 "therapies, do not write it in their scripts"}));
 }
 
@@ -133,7 +138,7 @@ TEST(PatientProfile, TheIdMustBeSafeAsAFolderName) {
   const Result<PatientProfile> missing = load("name = \"x\"\n");
   EXPECT_EQ(errors(missing),
             (std::vector<std::string>{
-                "missing `id`: a profile names its patient, e.g. `id = \"p0042\"`"}));
+                "missing `id` (a string: a profile names its patient, e.g. `id = \"p0042\"`)"}));
   EXPECT_EQ(missing.diagnostics[0].line, 0u);
 }
 

@@ -208,9 +208,9 @@ TEST(Sensors, ADigitalCutOffAtOrAboveHalfTheSampleRateIsRefused) {
     const Result<SensorSettings> s = with_digital_cutoff(cutoff);
     ASSERT_FALSE(s.ok()) << cutoff;
     ASSERT_EQ(s.diagnostics.size(), 1u);
-    EXPECT_NE(s.diagnostics[0].message.find("`cutoff_Hz` in [digital_filter] = " + cutoff.substr(
-                                                0, cutoff.find('.')) +
-                                            " Hz is outside [0.1, 50) Hz"),
+    EXPECT_NE(s.diagnostics[0].message.find(
+                  "`cutoff_Hz` in [digital_filter] = " + cutoff.substr(0, cutoff.find('.')) +
+                  " Hz is outside [0.1, 50) Hz"),
               std::string::npos)
         << s.diagnostics[0].message;
     EXPECT_NE(s.diagnostics[0].message.find("Nyquist"), std::string::npos);

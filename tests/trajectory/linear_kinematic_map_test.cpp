@@ -168,21 +168,20 @@ TEST(KinematicMapDiagnostics, AValidTextLoads) {
 TEST(KinematicMapDiagnostics, InvalidToml) {
   EXPECT_EQ(errors_of("[[joint]]\nname = \"alpha1\nmin_deg = 1\n"),
             std::vector<std::string>{
-                "map.toml:2:15: error: invalid TOML: Error while parsing string: unescaped "
+                "map.toml:2:15: error: not valid TOML: Error while parsing string: unescaped "
                 "control characters other than TAB (U+0009) are explicitly prohibited"});
 }
 
 TEST(KinematicMapDiagnostics, EmptyFile) {
   EXPECT_EQ(errors_of(""), std::vector<std::string>{
-                               "map.toml: error: no joints: the map needs one [[joint]] table "
-                               "per joint"});
+                               "map.toml: error: missing `joint` (one [[joint]] table per joint)"});
 }
 
 TEST(KinematicMapDiagnostics, UnknownTopLevelKeyAndJointNotAnArrayOfTables) {
   EXPECT_EQ(errors_of("jiont = 3\njoint = 5\n"),
             (std::vector<std::string>{
-                "map.toml:1:1: error: unknown key 'jiont'; did you mean 'joint'?",
-                "map.toml:2:9: error: 'joint' must be an array of tables, written [[joint]]"}));
+                "map.toml:1:1: error: unknown key `jiont`; did you mean `joint`?",
+                "map.toml:2:9: error: `joint` must be tables written [[joint]], not an integer"}));
 }
 
 TEST(KinematicMapDiagnostics, UnknownJointWithSuggestion) {
@@ -192,10 +191,10 @@ TEST(KinematicMapDiagnostics, UnknownJointWithSuggestion) {
   });
   EXPECT_EQ(errors_of(text),
             (std::vector<std::string>{
-                "map.toml:136:8: error: unknown joint 'alpha6'; did you mean 'alpha5'?",
+                "map.toml:136:8: error: unknown joint `alpha6`; did you mean `alpha5`?",
                 "  map.toml: note: joints are theta11 ... theta63 (arm i, joint j) and alpha1 ... "
                 "alpha5 (the column)",
-                "map.toml: error: missing joint alpha5: every joint needs exactly one [[joint]] "
+                "map.toml: error: missing joint `alpha5`: every joint needs exactly one [[joint]] "
                 "table"}));
 }
 
@@ -206,9 +205,9 @@ TEST(KinematicMapDiagnostics, DuplicateJointPointsAtTheFirst) {
   });
   EXPECT_EQ(errors_of(text),
             (std::vector<std::string>{
-                "map.toml:10:8: error: joint 'theta11' is defined twice",
+                "map.toml:10:8: error: joint `theta11` is defined twice",
                 "  map.toml:4:8: note: first defined here",
-                "map.toml: error: missing joint theta12: every joint needs exactly one [[joint]] "
+                "map.toml: error: missing joint `theta12`: every joint needs exactly one [[joint]] "
                 "table"}));
 }
 
@@ -217,8 +216,8 @@ TEST(KinematicMapDiagnostics, MissingJointsAreListedTogether) {
     return kJointNames[j] == "theta52" || kJointNames[j] == "alpha4" ? std::string{} : entry;
   });
   EXPECT_EQ(errors_of(text),
-            std::vector<std::string>{"map.toml: error: missing joints theta52, alpha4: every joint "
-                                     "needs exactly one [[joint]] table"});
+            std::vector<std::string>{"map.toml: error: missing joints `theta52`, `alpha4`: every "
+                                     "joint needs exactly one [[joint]] table"});
 }
 
 TEST(KinematicMapDiagnostics, MissingAndMistypedKeys) {
@@ -230,13 +229,14 @@ TEST(KinematicMapDiagnostics, MissingAndMistypedKeys) {
   });
   EXPECT_EQ(errors_of(text),
             (std::vector<std::string>{
-                "map.toml:3:1: error: joint 'theta11' has no 'deg_per_deg' (degrees of joint per "
-                "degree of each trunk axis, e.g. deg_per_deg = { flexion = 0.5, side_flexion = "
-                "0.0, rotation = 0.0 })",
-                "map.toml:3:1: error: joint 'theta11' has no 'max_deg'",
-                "map.toml:5:11: error: 'min_deg' of joint 'theta11' must be a number",
-                "map.toml:8:8: error: 'name' must be a string, e.g. name = \"alpha1\"",
-                "map.toml: error: missing joint theta12: every joint needs exactly one [[joint]] "
+                "map.toml:3:1: error: missing table `deg_per_deg` of [[joint]] `theta11` (degrees "
+                "of joint per degree of each trunk axis)",
+                "map.toml:3:1: error: missing `max_deg` in [[joint]] `theta11` (a number (deg))",
+                "map.toml:5:11: error: `min_deg` in [[joint]] `theta11` must be a number (deg), "
+                "not a string",
+                "map.toml:8:8: error: `name` in [[joint]] must be a string, not an integer",
+                "map.toml:9:15: error: `deg_per_deg` in [[joint]] must be a table, not an integer",
+                "map.toml: error: missing joint `theta12`: every joint needs exactly one [[joint]] "
                 "table"}));
 }
 
@@ -249,14 +249,14 @@ TEST(KinematicMapDiagnostics, CoefficientsMustNameEachAxisOnceAndBeFinite) {
   });
   EXPECT_EQ(errors_of(text),
             (std::vector<std::string>{
-                "map.toml:113:15: error: joint 'alpha1' has no coefficient for 'flexion'",
-                "map.toml:113:15: error: joint 'alpha1' has no coefficient for 'rotation'",
-                "map.toml:113:17: error: unknown trunk axis 'flexon' in joint 'alpha1'; did you "
-                "mean 'flexion'?",
-                "map.toml:113:46: error: 'side_flexion' of joint 'alpha1' must be a finite "
-                "number",
-                "map.toml:116:1: error: unknown key 'maxdeg' in joint 'alpha1'; did you mean "
-                "'max_deg'?"}));
+                "map.toml:113:15: error: missing `flexion`, `rotation` in `deg_per_deg` of "
+                "[[joint]] `alpha1`: every one needs a value",
+                "map.toml:113:17: error: unknown trunk axis `flexon` in `deg_per_deg` of "
+                "[[joint]] `alpha1`; did you mean `flexion`?",
+                "map.toml:113:46: error: `side_flexion` in `deg_per_deg` of [[joint]] `alpha1` "
+                "must be a finite number, not inf",
+                "map.toml:116:1: error: unknown key `maxdeg` in [[joint]] `alpha1`; did you mean "
+                "`max_deg`?"}));
 }
 
 TEST(KinematicMapDiagnostics, LimitsMustBeOrderedAndContainNeutral) {
@@ -269,9 +269,10 @@ TEST(KinematicMapDiagnostics, LimitsMustBeOrderedAndContainNeutral) {
   });
   EXPECT_EQ(errors_of(text),
             (std::vector<std::string>{
-                "map.toml:6:11: error: joint 'theta11': min_deg (70) must be below max_deg (60)",
-                "map.toml:12:11: error: joint 'theta12': its limits [5, 60] exclude 0, the joint's "
-                "angle in the neutral posture"}));
+                "map.toml:6:11: error: `min_deg` in [[joint]] `theta11` = 70 deg must be below "
+                "`max_deg` = 60 deg",
+                "map.toml:12:11: error: the limits [5, 60] deg in [[joint]] `theta12` exclude 0, "
+                "the joint's angle in the neutral posture"}));
 }
 
 TEST(KinematicMapDiagnostics, LimitsMustHoldTheClinicalMaxima) {
@@ -282,8 +283,8 @@ TEST(KinematicMapDiagnostics, LimitsMustHoldTheClinicalMaxima) {
     return entry;
   });
   EXPECT_EQ(errors_of(text),
-            std::vector<std::string>{"map.toml:136:8: error: joint 'alpha5': the clinical maxima "
-                                     "need [-45.5, 58.0] deg but its limits are [-60, 40]"});
+            std::vector<std::string>{"map.toml:136:8: error: joint `alpha5`: the clinical maxima "
+                                     "need [-45.5, 58.0] deg but its limits are [-60, 40] deg"});
 }
 
 TEST(KinematicMapDiagnostics, UnreadableFiles) {
@@ -291,11 +292,11 @@ TEST(KinematicMapDiagnostics, UnreadableFiles) {
       load_linear_kinematic_map("/nonexistent/kinematic-map.toml");
   EXPECT_EQ(lines(missing.diagnostics),
             std::vector<std::string>{"/nonexistent/kinematic-map.toml: error: cannot read the "
-                                     "kinematic map: No such file or directory"});
+                                     "file: No such file or directory"});
   const Result<LinearKinematicMap> directory = load_linear_kinematic_map(DORSA_SOURCE_DIR);
   EXPECT_EQ(lines(directory.diagnostics),
             std::vector<std::string>{std::string(DORSA_SOURCE_DIR) +
-                                     ": error: cannot read the kinematic map: it is a directory"});
+                                     ": error: cannot read the file: Is a directory"});
 }
 
 TEST(KinematicMapDiagnostics, GarbageBytesGiveADiagnosticNotACrash) {
