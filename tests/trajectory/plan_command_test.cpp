@@ -227,7 +227,7 @@ TEST_F(PlanCommand, AnInvalidKinematicMapExits1AndAnUnreadableOne2) {
   Outcome run =
       dorsa("plan '" + script.string() + "' --csv - --kinematics '" + bad_map.string() + "'");
   EXPECT_EQ(run.status, 1);
-  EXPECT_NE(run.err.find(bad_map.string() + ":2:8: error: unknown joint 'alpha9'"),
+  EXPECT_NE(run.err.find(bad_map.string() + ":2:8: error: unknown joint `alpha9`"),
             std::string::npos)
       << run.err;
   run = dorsa("plan '" + script.string() + "' --csv - --kinematics '" + (dir_ / "none").string() +
