@@ -12,7 +12,7 @@
 #include "app/exit_codes.hpp"
 #include "app/inputs.hpp"
 #include "app/session_sink.hpp"
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 #include "engine/control/controller_settings.hpp"
 #include "engine/plant/trunk_profile.hpp"
 #include "sessions/session_paths.hpp"

@@ -10,7 +10,7 @@
 #include "dsl/dsl.hpp"
 #include "dsl/language_limits.hpp"
 #include "dsl/patient_profile.hpp"
-#include "dsl/text_file.hpp"
+#include "dsl/text/text_file.hpp"
 #include "engine/trajectory/sigmoid_segment.hpp"
 
 namespace dorsa::app::console {
@@ -55,7 +55,7 @@ std::vector<PatientEntry> load_patients(const std::filesystem::path& folder, boo
   for (const std::filesystem::path& path : files_with(folder, ".toml")) {
     PatientEntry entry;
     entry.path = path;
-    const dsl::TextFile file = dsl::read_text_file(path.string(), dsl::kMaxProfileBytes);
+    const TextFile file = read_text_file(path.string(), dsl::kMaxProfileBytes);
     if (!file.text) {
       entry.problem = fmt::format("cannot read '{}': {}", path.string(), file.error);
     } else {
@@ -122,7 +122,7 @@ PlanPreview preview_plan(const Plan& plan, int samples, bool unicode) {
 TherapyCheck check_therapy(const std::filesystem::path& script, const PatientProfile* patient,
                            const KinematicMap* map) {
   TherapyCheck check;
-  const dsl::TextFile file = dsl::read_text_file(script.string(), dsl::kMaxScriptBytes);
+  const TextFile file = read_text_file(script.string(), dsl::kMaxScriptBytes);
   if (!file.text) {
     check.diagnostics = fmt::format("cannot read '{}': {}\n", script.string(), file.error);
     return check;

@@ -38,7 +38,7 @@
 #include "app/exit_codes.hpp"
 #include "app/inputs.hpp"
 #include "app/prepared_run.hpp"
-#include "dsl/text_file.hpp"
+#include "dsl/text/text_file.hpp"
 #include "engine/plant/trunk_profile.hpp"
 #include "engine/trajectory/linear_kinematic_map.hpp"
 #include "sessions/columns.hpp"
