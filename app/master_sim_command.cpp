@@ -13,7 +13,7 @@
 #include "device/master/master_emulator.hpp"
 #include "device/serial/pseudo_terminal.hpp"
 #include "dsl/dsl.hpp"
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 #include "engine/plant/body.hpp"
 
 namespace dorsa::app {

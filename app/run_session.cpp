@@ -14,7 +14,7 @@
 #include "app/inputs.hpp"
 #include "app/session_sink.hpp"
 #include "device/link/device_run.hpp"
-#include "dsl/plan/closest_word.hpp"
+#include "dsl/text/closest_word.hpp"
 #include "engine/control/controller_settings.hpp"
 #include "engine/plant/pad_consistent_kinematic_map.hpp"
 #include "sessions/metrics.hpp"

@@ -33,7 +33,7 @@ class Message {
 }  // namespace
 
 LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
-  const double T = settings.period_s;
+  const double T = parts.controllers.sample_s();
   const Plan& plan = parts.plan;
   PlanClock clock(settings.ramp_s);
   Pacer pacer(T, settings.realtime);

@@ -94,6 +94,13 @@ struct PlantHealth {
   FaultDetail detail;  ///< for the event log
 };
 
+/// How often a plant's sensors convert, and the file that says so (for the message when it is
+/// not the control period T).
+struct PlantSampling {
+  double period_s = 0.0;
+  std::string settings_path;
+};
+
 class Plant {
  public:
   virtual ~Plant() = default;
@@ -121,6 +128,10 @@ class Plant {
   /// to (the link's delay makes it an older one than the loop's), so that a tracking error pairs
   /// each measurement with its own reference. Null: the loop's current reference.
   virtual const JointVector* answered_reference() const { return nullptr; }
+
+  /// The sensors' conversion period when the plant has one of its own (checked against T when a
+  /// run is prepared, engine/loop/control_period.hpp); none when it samples whenever asked.
+  virtual std::optional<PlantSampling> sampling() const { return std::nullopt; }
 };
 
 /// What only a simulator knows. Recorded beside the telemetry (to report velocity-estimation

@@ -6,7 +6,6 @@ find_package(mujoco REQUIRED)
 add_library(dorsa_engine_plant STATIC
   mujoco_model.cpp
   orthosis_layout.cpp
-  toml_reader.cpp
   joint_motors.cpp
   sensor_chain.cpp
   body.cpp
@@ -17,6 +16,6 @@ add_library(dorsa_engine_plant STATIC
 )
 target_include_directories(dorsa_engine_plant PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_plant
-  PUBLIC dorsa_engine_model dorsa_engine_trajectory dorsa_plan mujoco::mujoco
+  PUBLIC dorsa_engine_model dorsa_engine_trajectory dorsa_plan dorsa_settings mujoco::mujoco
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt dorsa_warnings)
 
