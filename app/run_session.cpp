@@ -112,7 +112,7 @@ int run_simulated_session(const RunOptions& options, const Context& context) {
   }
   out << folder.string() << '\n';
   out.flush();
-  return finished ? exit_code(result.outcome) : kExitInternal;
+  return finished ? exit_status(result.outcome) : kExitInternal;
 }
 
 namespace {
@@ -249,7 +249,7 @@ int run_device_session(const RunOptions& options, const Context& context) {
   nlohmann::json summary = loop_summary(result);
   summary["device"] = device_summary(link, identity, options);
   const sessions::Status finished =
-      recorder->finish({session_outcome(result.outcome), result.pace.overruns, summary});
+      recorder->finish({result.outcome, result.pace.overruns, summary});
   const std::filesystem::path folder = recorder->folder();
   if (!finished.ok())
     err << "dorsa: the session could not be closed properly: " << finished.error << '\n';
@@ -273,7 +273,7 @@ int run_device_session(const RunOptions& options, const Context& context) {
   }
   out << folder.string() << '\n';
   out.flush();
-  return finished.ok() ? exit_code(result.outcome) : kExitInternal;
+  return finished.ok() ? exit_status(result.outcome) : kExitInternal;
 }
 
 }  // namespace dorsa::app

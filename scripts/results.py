@@ -44,8 +44,9 @@ PAPER_MSE_DEG = 0.4  # Fig. 20
 
 # An outcome's rank when the worst over seeds is taken.
 OUTCOME_RANK = {"completed": 0, "stopped": 1, "interrupted": 2, "safety_stop": 3, "fault": 4,
-                "failed": 5, "error": 6}
-RESULT_EXITS = {0, 3, 4, 5}  # dorsa run: completed, stopped, safety stop, fault — all results
+                "link_lost": 5, "failed": 6, "error": 7}
+# dorsa run: completed, stopped, safety stop, fault, link lost — all results
+RESULT_EXITS = {0, 3, 4, 5, 6}
 
 # The `dorsa report --json` this script reads (sessions/report_keys.hpp, kReportSchemaVersion).
 # Its keys are found in this file's own code (report_reads below); tests/sessions/
@@ -199,7 +200,7 @@ class Cell:
 
     @property
     def outcome(self):
-        return max((r.outcome for r in self.runs), key=lambda o: OUTCOME_RANK.get(o, 6))
+        return max((r.outcome for r in self.runs), key=lambda o: OUTCOME_RANK.get(o, 7))
 
     @property
     def completed(self):

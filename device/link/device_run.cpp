@@ -73,7 +73,7 @@ ConnectStatus DeviceRun::connect() {
 
 engine::LoopResult DeviceRun::run(engine::TelemetrySink& sink, engine::OperatorCommands& commands,
                                   engine::LoopSettings settings) {
-  settings.period_s = spec_.link.period_s;
+  // The loop ticks at the controllers' T (dsl/plan/control_period.hpp), the link's period too.
   settings.realtime = true;
   engine::SafetySupervisor supervisor(safety_, limits_);
   link_->start();

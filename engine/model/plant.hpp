@@ -50,6 +50,8 @@ class FaultDetail {
     assign(text);
     return *this;
   }
+  FaultDetail& operator=(const std::string& text) { return *this = std::string_view(text); }
+  FaultDetail& operator=(const char* text) { return *this = std::string_view(text); }
 
   [[nodiscard]] std::string_view view() const { return {chars_.data(), size_}; }
   [[nodiscard]] bool empty() const { return size_ == 0; }

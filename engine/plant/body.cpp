@@ -64,8 +64,8 @@ void read_foam(settings::SettingsFile& f, Body& profile, const settings::Fields&
                        s.mass_kg * (a * a + b * b) / 4.0};
     return s;
   };
-  body.lumbar = segment(body.lumbar_length_m);
-  body.thoracic = segment(thoracic_length_m);
+  profile.lumbar = segment(profile.lumbar_length_m);
+  profile.thoracic = segment(thoracic_length_m);
 
   const double e = foam.youngs_modulus_Pa;
   const double g = e / (2.0 * (1.0 + foam.poisson_ratio));
@@ -73,15 +73,15 @@ void read_foam(settings::SettingsFile& f, Body& profile, const settings::Fields&
   const double i_side = std::numbers::pi * b * a * a * a / 4.0;     // bending about x
   const double j_torsion = std::numbers::pi * a * a * a * b * b * b / (a * a + b * b);
   const double omega = 2.0 * std::numbers::pi * reference_Hz;
-  const std::array<double, 2> lengths{body.lumbar_length_m, thoracic_length_m};
+  const std::array<double, 2> lengths{profile.lumbar_length_m, thoracic_length_m};
   for (std::size_t level = 0; level < 2; ++level) {
     const double l = lengths[level];
     const std::array<double, 3> k{e * i_flexion / l, e * i_side / l, g * j_torsion / l};
     for (std::size_t axis = 0; axis < 3; ++axis) {
-      body.stiffness_N_m_per_rad[3 * level + axis] = k[axis];
+      profile.stiffness_N_m_per_rad[3 * level + axis] = k[axis];
       // Hysteretic loss η as the viscous damping that dissipates as much at the reference
       // frequency: c = η·k/ω.
-      body.damping_N_m_s_per_rad[3 * level + axis] = foam.loss_factor * k[axis] / omega;
+      profile.damping_N_m_s_per_rad[3 * level + axis] = foam.loss_factor * k[axis] / omega;
     }
   }
   PadStrap strap;
@@ -90,9 +90,9 @@ void read_foam(settings::SettingsFile& f, Body& profile, const settings::Fields&
   strap.tangential_N_per_m = 8.0 * g * contact_radius_m / (2.0 - foam.poisson_ratio);
   strap.normal_N_s_per_m = strap_damping;
   strap.tangential_N_s_per_m = strap_damping;
-  body.straps.fill(strap);
-  body.gravity_compensation = 0.0;
-  body.foam = foam;
+  profile.straps.fill(strap);
+  profile.gravity_compensation = 0.0;
+  profile.foam = foam;
 }
 
 settings::Field segment(std::string_view key, SegmentInertia& segment) {
