@@ -55,6 +55,8 @@ std::string_view mode_name(std::int32_t mode) {
       return "stopping";
     case LoopMode::stopped:
       return "stopped";
+    case LoopMode::restarting:
+      return "restarting";
   }
   return "unknown";
 }

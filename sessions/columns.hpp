@@ -112,10 +112,11 @@ class Record {
 
 /// Loop modes as recorded in the `mode` column (agreed with engine/loop).
 enum class LoopMode : std::int32_t {
-  run = 0,       ///< the therapy advances and is controlled
-  paused = 1,    ///< the operator paused: references frozen, control on
-  stopping = 2,  ///< a stop profile is bringing the orthosis to rest
-  stopped = 3,   ///< at rest after a stop; nothing moves
+  run = 0,         ///< the therapy advances and is controlled
+  paused = 1,      ///< the operator paused: references frozen, control on
+  stopping = 2,    ///< a stop profile is bringing the orthosis to rest
+  stopped = 3,     ///< at rest after a stop; nothing moves
+  restarting = 4,  ///< after a stop, moving from the measured posture back onto the reference
 };
 std::string_view mode_name(std::int32_t mode);
 

@@ -15,12 +15,12 @@ Result<T> fail_with(Result<U>& failed) {
 
 }  // namespace
 
-Simulation::Simulation(Plan plan, SimulationSpec spec, const JointLimits& joint_limits,
+Simulation::Simulation(Plan plan, SimulationSpec spec, const SupervisedMachine& machine,
                        ReferenceTrajectory references, std::unique_ptr<SimulatedOrthosis> plant,
                        ControllerSet controllers, SafetySettings safety)
     : plan_(std::move(plan)),
       spec_(std::move(spec)),
-      joint_limits_(joint_limits),
+      machine_(machine),
       references_(std::move(references)),
       plant_(std::move(plant)),
       controllers_(std::move(controllers)),
@@ -44,14 +44,19 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
   Result<SafetySettings> safety =
       load_safety_settings(spec.models_dir / std::string(kSafetySettingsFile));
   if (!safety.ok()) return fail_with<std::unique_ptr<Simulation>>(safety);
-  return Out::success(std::unique_ptr<Simulation>(
-      new Simulation(plan, spec, map.limits(), std::move(*references.value),
-                     std::move(*plant.value), std::move(*controllers.value), *safety.value)));
+  // The supervisor knows the motors as catalogued: the fastest each can turn its joint.
+  JointVector no_load_deg_s;
+  for (std::size_t j = 0; j < kJointCount; ++j)
+    no_load_deg_s[static_cast<Eigen::Index>(j)] =
+        (*plant.value)->motors()[j].no_load_speed_rad_s() * 180.0 / 3.14159265358979323846;
+  return Out::success(std::unique_ptr<Simulation>(new Simulation(
+      plan, spec, supervised_machine(map, no_load_deg_s), std::move(*references.value),
+      std::move(*plant.value), std::move(*controllers.value), *safety.value)));
 }
 
 LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands, LoopSettings settings) {
   settings.period_s = spec_.period_s;
-  SafetySupervisor supervisor(safety_, joint_limits_);
+  SafetySupervisor supervisor(safety_, machine_);
   const LoopParts parts{plan_,        references_, *plant_, plant_.get(), plant_->nominal_model(),
                         controllers_, supervisor,  sink,    commands};
   return run_therapy(parts, settings);

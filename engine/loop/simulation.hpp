@@ -44,16 +44,17 @@ class Simulation {
   [[nodiscard]] SimulatedOrthosis& plant() { return *plant_; }
   [[nodiscard]] const SafetySettings& safety() const { return safety_; }
   [[nodiscard]] const SimulationSpec& spec() const { return spec_; }
-  [[nodiscard]] const JointLimits& joint_limits() const { return joint_limits_; }
+  [[nodiscard]] const JointLimits& joint_limits() const { return machine_.range; }
+  [[nodiscard]] const SupervisedMachine& machine() const { return machine_; }
 
  private:
-  Simulation(Plan plan, SimulationSpec spec, const JointLimits& joint_limits,
+  Simulation(Plan plan, SimulationSpec spec, const SupervisedMachine& machine,
              ReferenceTrajectory references, std::unique_ptr<SimulatedOrthosis> plant,
              ControllerSet controllers, SafetySettings safety);
 
   Plan plan_;
   SimulationSpec spec_;
-  JointLimits joint_limits_;
+  SupervisedMachine machine_;
   ReferenceTrajectory references_;
   std::unique_ptr<SimulatedOrthosis> plant_;
   ControllerSet controllers_;

@@ -13,7 +13,13 @@
 namespace dorsa::engine {
 
 /// Loop modes, as recorded (the `mode` column of docs/sessions.md).
-enum class LoopMode : std::int32_t { run = 0, paused = 1, stopping = 2, stopped = 3 };
+enum class LoopMode : std::int32_t {
+  run = 0,
+  paused = 1,
+  stopping = 2,
+  stopped = 3,
+  restarting = 4,  ///< after a stop, moving from the measured posture back onto the reference
+};
 
 /// One tick, as recorded.
 struct TickTelemetry {
@@ -47,6 +53,11 @@ enum class LoopEventKind : std::uint8_t {
   fault,
   overrun,
   complete,
+  power_off,        ///< the drive is cut (after a stop, a fault or the end)
+  restart,          ///< the operator restarted motion after a stop
+  restart_refused,  ///< a restart asked for while the stop's cause persists
+  attach,           ///< the attach check before the first movement, passed or skipped
+  attach_refused,   ///< the attach check failed: the therapy does not start
 };
 
 std::string_view event_kind_name(LoopEventKind kind);

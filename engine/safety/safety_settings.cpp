@@ -54,6 +54,20 @@ Result<SafetySettings> parse_safety_settings(std::string_view toml_text, std::st
       {"max_force_hold_s", &s.max_force_hold_s, 0.0, 120.0},
       {"joint_limit_margin_deg", &s.joint_limit_margin_deg, 0.0, 10.0},
       {"max_stale_frames", &stale, 1.0, 100.0},
+      {"speed_window_s", &s.speed_window_s, 0.01, 0.3},
+      {"joint_speed_factor", &s.joint_speed_factor, 1.0, 10.0},
+      {"joint_speed_margin_deg_s", &s.joint_speed_margin_deg_s, 0.0, 100.0},
+      {"trunk_speed_factor", &s.trunk_speed_factor, 1.0, 10.0},
+      {"jump_factor", &s.jump_factor, 1.0, 10.0},
+      {"stuck_travel_deg", &s.stuck_travel_deg, 0.1, 10.0},
+      {"max_saturation_s", &s.max_saturation_s, 0.05, 30.0},
+      {"contact_lost_N", &s.contact_lost_N, 0.0, 50.0},
+      {"contact_lost_s", &s.contact_lost_s, 0.0, 5.0},
+      {"attach_min_N", &s.attach_min_N, 0.0, 100.0},
+      {"attach_max_N", &s.attach_max_N, 0.0, 200.0},
+      {"protective_stop_s", &s.protective_stop_s, 0.05, 5.0},
+      {"protective_hold_s", &s.protective_hold_s, 0.0, 10.0},
+      {"restart_ramp_s", &s.restart_ramp_s, 0.1, 30.0},
   };
   for (const auto& [key, node] : *table) {
     const Field* field = nullptr;
@@ -77,6 +91,12 @@ Result<SafetySettings> parse_safety_settings(std::string_view toml_text, std::st
   if (s.force_resume_fraction >= s.force_hold_fraction)
     errors.push_back(at(table->source(), path,
                         "force_resume_fraction must be below force_hold_fraction (hysteresis)"));
+  if (s.attach_min_N >= s.attach_max_N)
+    errors.push_back(at(table->source(), path, "attach_min_N must be below attach_max_N"));
+  if (s.contact_lost_N >= s.attach_min_N)
+    errors.push_back(at(table->source(), path,
+                        "contact_lost_N must be below attach_min_N (a pad that passes the attach "
+                        "check must not count as lost)"));
   s.max_stale_frames = static_cast<std::uint32_t>(stale);
   if (!errors.empty()) {
     // toml::table is ordered by key, not by position: report in file order.

@@ -11,3 +11,7 @@ dorsa_add_test(loop_closed_loop_test
   SOURCES closed_loop_test.cpp
   LIBS dorsa_engine_loop dorsa_dsl
   PROPERTIES LABELS closed-loop TIMEOUT 120)
+dorsa_add_test(loop_stop_restart_test
+  SOURCES stop_restart_test.cpp
+  LIBS dorsa_engine_loop dorsa_dsl rapidcheck rapidcheck_gtest
+  PROPERTIES LABELS loop TIMEOUT 120)

@@ -95,7 +95,9 @@ Figures run(std::string_view body, const Movement& movement, std::string_view co
   f.sink = &f.trace->figures();
   OperatorCommands commands;
   const auto start = std::chrono::steady_clock::now();
-  f.result = simulation->run(*f.trace, commands, LoopSettings{});
+  LoopSettings settings;
+  settings.attach_check = body != "none";  // the free orthosis's pads touch nothing
+  f.result = simulation->run(*f.trace, commands, settings);
   f.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   f.guarding_episodes = simulation->plant().guarding_episodes().size();
   std::fprintf(
