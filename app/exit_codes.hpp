@@ -10,6 +10,7 @@ enum ExitCode : int {
   kExitStopped = 3,       ///< the therapy was stopped by the operator (stop or emergency stop)
   kExitSafetyStop = 4,    ///< the safety supervisor stopped the therapy (force, range, tracking)
   kExitFault = 5,         ///< a fault of the plant or device (sensor, link, motor) stopped it
+  kExitNotAttached = 6,   ///< the attach check refused to start: a pad reads no contact
   kExitInternal = 70,     ///< a bug in dorsa: reported in one line, never as a trace
 };
 

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,10 @@ struct RunOptions {
   bool unperturbed = false;  ///< the plant exactly as the nominal model (engineers' option)
   bool no_guarding = false;  ///< volunteers never guard (engineers' option)
   bool full_report = false;  ///< print the whole report (demo), not a summary
+  /// --free-orthosis: no attach check (the `none` body, bench work); an engineer's option,
+  /// recorded in the manifest.
+  bool free_orthosis = false;
+  std::vector<std::string> faults;  ///< --fault KIND@SECONDS[:TARGET], simulator only
 };
 
 class PreparedRun {

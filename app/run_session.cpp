@@ -93,7 +93,8 @@ int run_simulated_session(const RunOptions& options, const Context& context) {
       out << fmt::format("{} after {:.2f} s", engine::outcome_name(result.outcome),
                          result.duration_s);
       if (result.outcome == engine::LoopOutcome::safety_stop ||
-          result.outcome == engine::LoopOutcome::fault)
+          result.outcome == engine::LoopOutcome::fault ||
+          result.outcome == engine::LoopOutcome::refused)
         out << ": " << engine::describe(result.safety);
       if (metrics.max_abs_error_deg)
         out << fmt::format("; settled tracking error max {:.3f} deg ({}), RMS {:.3f} deg",

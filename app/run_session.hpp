@@ -9,7 +9,7 @@
 namespace dorsa::app {
 
 /// Exit status: 0 completed, 1 invalid script/profile/models, 2 usage or unwritable sessions,
-/// 3 stopped by the operator, 4 safety stop, 5 fault.
+/// 3 stopped by the operator, 4 safety stop, 5 fault, 6 refused: a pad not attached.
 int run_simulated_session(const RunOptions& options, const Context& context);
 
 }  // namespace dorsa::app

@@ -15,6 +15,7 @@ add_library(dorsa_engine_plant STATIC
   simulated_orthosis.cpp
   pad_consistent_kinematic_map.cpp
   arm_row_fit.cpp
+  fault_injection.cpp
 )
 target_include_directories(dorsa_engine_plant PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_plant
