@@ -344,7 +344,7 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
   if (saturated_s_ > settings_.max_saturation_s)
     return {SafetyAction::stop, SafetyReason::saturation, in.saturated_joints, saturated_s_,
             settings_.max_saturation_s};
-  if (contact_rule_)
+  if (contact_rule_ && settings_.contact_lost_s > 0.0)
     for (std::size_t p = 0; p < kPadCount; ++p) {
       contact_lost_s_[p] =
           frame.pad_force_N[p] < settings_.contact_lost_N ? contact_lost_s_[p] + dt_s : 0.0;

@@ -38,13 +38,13 @@ struct SafetySettings {
   double stuck_travel_deg = 1.0;          ///< reading frozen while the reference moved this far
   double max_saturation_s = 1.0;          ///< a drive saturated this long without a break
   double contact_lost_N = 1.0;            ///< a pad's raw reading below this has lost contact
-  double contact_lost_s = 0.1;            ///< … for this long
-  double attach_min_N = 3.0;              ///< before the first movement every pad reads at least
-  double attach_max_N = 40.0;             ///< … this much and at most this much
-  double protective_stop_s = 0.5;         ///< category 1: decelerate along the path within this
-  double protective_hold_s = 0.5;         ///< … hold at rest this long, then remove power
-  double restart_ramp_s = 2.0;            ///< a restart moves from the measured posture to the
-                                          ///< reference over this long
+  double contact_lost_s = 0.0;     ///< … for this long (0: the rule is off, docs/safety.md)
+  double attach_min_N = 3.0;       ///< before the first movement every pad reads at least
+  double attach_max_N = 40.0;      ///< … this much and at most this much
+  double protective_stop_s = 0.5;  ///< category 1: decelerate along the path within this
+  double protective_hold_s = 0.5;  ///< … hold at rest this long, then remove power
+  double restart_ramp_s = 2.0;     ///< a restart moves from the measured posture to the
+                                   ///< reference over this long
 };
 
 /// IEC 60204-1 §9.2.2: category 0 removes power at once; category 1 decelerates under power

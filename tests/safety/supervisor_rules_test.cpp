@@ -169,6 +169,8 @@ TEST_F(RulesTest, ForcesCountFromTheAttachTare) {
 }
 
 TEST_F(RulesTest, APadThatLosesContactIsAProtectiveStopOnlyWhenItPersists) {
+  settings_.contact_lost_s = 0.1;  // off in the shipped settings (docs/safety.md)
+  supervisor_ = SafetySupervisor(settings_, machine());
   frame_.pad_force_N = uniform_pad_forces(8.0);
   ASSERT_EQ(supervisor_.attach(frame_).reason, SafetyReason::none);
   frame_.pad_force_N[3] = settings_.contact_lost_N + 0.01;  // light, but in contact
@@ -190,7 +192,17 @@ TEST_F(RulesTest, APadThatLosesContactIsAProtectiveStopOnlyWhenItPersists) {
   EXPECT_NEAR(k * T, settings_.contact_lost_s + T, 1.5 * T);
 }
 
+TEST_F(RulesTest, TheContactRuleIsOffUnlessItsTimeIsSet) {
+  frame_.pad_force_N = uniform_pad_forces(8.0);
+  ASSERT_EQ(supervisor_.attach(frame_).reason, SafetyReason::none);
+  frame_.pad_force_N[3] = 0.0;
+  for (int k = 0; k < 100; ++k)
+    ASSERT_EQ(tick().action, SafetyAction::proceed) << k;
+}
+
 TEST_F(RulesTest, ThereIsNoContactRuleForTheFreeOrthosis) {
+  settings_.contact_lost_s = 0.1;
+  supervisor_ = SafetySupervisor(settings_, machine());
   supervisor_.attach_without_body();
   for (int k = 0; k < 100; ++k)
     ASSERT_EQ(tick().action, SafetyAction::proceed) << k;
