@@ -36,7 +36,19 @@ struct GainKey {
   bool max_excluded;
 };
 
-enum Gain : std::size_t { kR1, kR2, kKp, kKd, kKi, kIntegralLimit, kL, kCutoff, kGainCount };
+enum Gain : std::size_t {
+  kR1,
+  kR2,
+  kKp,
+  kKd,
+  kKi,
+  kIntegralLimit,
+  kL,
+  kCutoff,
+  kKalmanAcceleration,
+  kKalmanDisturbance,
+  kGainCount
+};
 
 constexpr std::array<GainKey, kGainCount> kGains{{
     {"r1_duty", "feedback", &Settings::r1_duty, 0.0, false, 1.0, true},
@@ -47,21 +59,42 @@ constexpr std::array<GainKey, kGainCount> kGains{{
     {"integral_limit_duty", "feedback", &Settings::integral_limit_duty, 0.0, false, 1.0, false},
     {"L_duty", "differentiator", &Settings::lipschitz_duty, 0.0, true, 100.0, false},
     {"cutoff_Hz", "differentiator", &Settings::derivative_cutoff_Hz, 0.0, true, 1e4, false},
+    {"acceleration_deg_s2", "differentiator", nullptr, 0.0, true, 1e7, false},
+    {"disturbance_step_deg_s2", "differentiator", nullptr, 0.0, true, 1e7, false},
 }};
+
+/// The gain's field in one joint's settings (the chain filter's tuning sits in a nested struct,
+/// which a pointer to member cannot reach).
+double& field(Settings& s, std::size_t gain) {
+  if (gain == kKalmanAcceleration) return s.kalman.acceleration_deg_s2;
+  if (gain == kKalmanDisturbance) return s.kalman.disturbance_step_deg_s2;
+  return s.*kGains[gain].member;
+}
 
 constexpr std::array<std::string_view, 6> kTopKeys{"description",    "feedback", "model",
                                                    "differentiator", "groups",   "joints"};
-constexpr std::array<std::string_view, 8> kFeedbackKeys{
-    "twisting", "error", "r1_duty",   "r2_duty",
-    "kp_per_s", "kd",    "ki_per_s2", "integral_limit_duty"};
+constexpr std::array<std::string_view, 9> kFeedbackKeys{"twisting",
+                                                        "error",
+                                                        "r1_duty",
+                                                        "r2_duty",
+                                                        "kp_per_s",
+                                                        "kd",
+                                                        "ki_per_s2",
+                                                        "integral_limit_duty",
+                                                        "disturbance_observer"};
 constexpr std::array<std::string_view, 3> kModelKeys{"model_terms", "reference_feedforward",
                                                      "patient_compensation"};
-constexpr std::array<std::string_view, 5> kDifferentiatorKeys{"kind", "scheme", "known_input",
-                                                              "L_duty", "cutoff_Hz"};
+constexpr std::array<std::string_view, 7> kDifferentiatorKeys{"kind",
+                                                              "scheme",
+                                                              "known_input",
+                                                              "L_duty",
+                                                              "cutoff_Hz",
+                                                              "acceleration_deg_s2",
+                                                              "disturbance_step_deg_s2"};
 constexpr std::array<std::string_view, 2> kGroupNames{"column", "arms"};
 constexpr std::array<std::string_view, kGainCount> kGainNames{
-    kGains[0].key, kGains[1].key, kGains[2].key, kGains[3].key,
-    kGains[4].key, kGains[5].key, kGains[6].key, kGains[7].key};
+    kGains[0].key, kGains[1].key, kGains[2].key, kGains[3].key, kGains[4].key,
+    kGains[5].key, kGains[6].key, kGains[7].key, kGains[8].key, kGains[9].key};
 
 template <class E>
 struct Choice {
@@ -72,9 +105,10 @@ constexpr std::array<Choice<Discretization>, 2> kSchemes{
     {{"explicit", Discretization::explicit_euler}, {"implicit", Discretization::implicit_euler}}};
 constexpr std::array<Choice<ErrorSignal>, 2> kErrorSignals{
     {{"measured", ErrorSignal::measured}, {"estimated", ErrorSignal::estimated}}};
-constexpr std::array<Choice<RateEstimator>, 2> kEstimators{
+constexpr std::array<Choice<RateEstimator>, 3> kEstimators{
     {{"super-twisting", RateEstimator::super_twisting},
-     {"filtered-difference", RateEstimator::filtered_difference}}};
+     {"filtered-difference", RateEstimator::filtered_difference},
+     {"chain-kalman", RateEstimator::chain_kalman}}};
 
 /// Where a value came from: its position and the table that set it ("[feedback]", …).
 struct Where {
@@ -271,8 +305,10 @@ void Parser::read_overrides(const toml::table& table, std::string_view where,
       continue;
     }
     const std::size_t g = static_cast<std::size_t>(it - kGainNames.begin());
+    const bool kalman_gain = g == kKalmanAcceleration || g == kKalmanDisturbance;
     const bool unused = (g == kL && estimator_ != RateEstimator::super_twisting) ||
-                        (g == kCutoff && estimator_ != RateEstimator::filtered_difference);
+                        (g == kCutoff && estimator_ != RateEstimator::filtered_difference) ||
+                        (kalman_gain && estimator_ != RateEstimator::chain_kalman);
     if (unused)
       warning(key.source(), fmt::format("`{}`{} is ignored: the differentiator's kind does not "
                                         "use it",
@@ -343,7 +379,7 @@ Result<ControllerSettings> Parser::run(std::string_view text, std::string_view n
       if (key.str() != spec.key) continue;
       present[g] = true;
       if (auto v = gain(node, key, spec, "")) {
-        base.*spec.member = v->first;
+        field(base, g) = v->first;
         where[g] = std::move(v->second);
       }
       return;
@@ -355,6 +391,9 @@ Result<ControllerSettings> Parser::run(std::string_view text, std::string_view n
     if (auto v = choice(*t, "twisting", " in [feedback]", kSchemes, false)) base.law_scheme = *v;
     if (auto v = choice(*t, "error", " in [feedback]", kErrorSignals, false))
       base.error_signal = *v;
+    if (t->get("disturbance_observer") != nullptr)
+      if (auto v = boolean(*t, "disturbance_observer", " in [feedback]"))
+        base.disturbance_observer = *v;
     for (const Gain g : {kR1, kR2, kKp, kKd, kKi, kIntegralLimit}) {
       read_gain(*t, g);
       if (!present[g]) error_in(*t, fmt::format("missing `{}` in [feedback]", kGains[g].key));
@@ -383,23 +422,41 @@ Result<ControllerSettings> Parser::run(std::string_view text, std::string_view n
           warning(c->source(),
                   "`cutoff_Hz` is ignored: only kind = \"filtered-difference\" "
                   "uses it");
+      } else if (*v == RateEstimator::chain_kalman) {
+        if (auto k = boolean(*t, "known_input", " in [differentiator]"))
+          base.differentiator_feed = *k;
+        for (const Gain g : {kKalmanAcceleration, kKalmanDisturbance}) {
+          read_gain(*t, g);
+          if (!present[g])
+            error_in(*t, fmt::format("missing `{}` in [differentiator]", kGains[g].key));
+        }
+        for (const std::string_view unused : {"scheme", "L_duty", "cutoff_Hz"})
+          if (const toml::node* c = t->get(unused))
+            warning(c->source(), fmt::format("`{}` is ignored by kind = \"chain-kalman\"", unused));
       } else {
         read_gain(*t, kCutoff);
         if (!present[kCutoff]) error_in(*t, "missing `cutoff_Hz` in [differentiator]");
-        for (const std::string_view unused : {"scheme", "known_input", "L_duty"})
+        for (const std::string_view unused :
+             {"scheme", "known_input", "L_duty", "acceleration_deg_s2", "disturbance_step_deg_s2"})
           if (const toml::node* c = t->get(unused))
-            warning(c->source(), fmt::format("`{}` is ignored: only kind = \"super-twisting\" "
-                                             "uses it",
-                                             unused));
+            warning(c->source(),
+                    fmt::format("`{}` is ignored by kind = \"filtered-difference\"", unused));
       }
     }
     if (base.error_signal == ErrorSignal::estimated &&
-        base.rate_estimator != RateEstimator::super_twisting)
+        base.rate_estimator == RateEstimator::filtered_difference)
       if (const toml::table* f = root.get_as<toml::table>("feedback"))
         if (const toml::node* e = f->get("error"))
           error(e->source(),
-                "error = \"estimated\" needs the super-twisting differentiator's "
-                "estimate: [differentiator] kind = \"super-twisting\"");
+                "error = \"estimated\" needs an estimator's δ̂_a: [differentiator] kind = "
+                "\"super-twisting\" or \"chain-kalman\"");
+    if (base.disturbance_observer &&
+        !(base.rate_estimator == RateEstimator::chain_kalman && base.differentiator_feed))
+      if (const toml::table* f = root.get_as<toml::table>("feedback"))
+        if (const toml::node* e = f->get("disturbance_observer"))
+          error(e->source(),
+                "disturbance_observer = true needs the chain filter fed the model's prediction: "
+                "[differentiator] kind = \"chain-kalman\", known_input = true");
   }
 
   // Overrides: the groups, then single joints, so that a joint's own value wins.
@@ -410,7 +467,7 @@ Result<ControllerSettings> Parser::run(std::string_view text, std::string_view n
                          const std::array<std::optional<std::pair<double, Where>>, kGainCount>& o) {
     for (std::size_t g = 0; g < kGainCount; ++g)
       if (o[g]) {
-        out.joints[joint].*kGains[g].member = o[g]->first;
+        field(out.joints[joint], g) = o[g]->first;
         joint_where[joint][g] = o[g]->second;
       }
   };
