@@ -39,6 +39,8 @@ void SessionSink::record(const engine::TickTelemetry& tick) noexcept {
     set(record_, ids_.plan_deg[a], tick.planned[axis]);
     if (tick.has_truth) set(record_, ids_.trunk_deg[a], tick.truth.trunk[axis]);
   }
+  for (std::size_t k = 0; k < tick.term_duty.size(); ++k)
+    set(record_, ids_.term_duty[k], tick.term_duty[k]);
   recorder_.push(record_);  // a full ring drops the record; the recorder counts and logs it
 }
 

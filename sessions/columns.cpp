@@ -88,6 +88,8 @@ std::vector<Column> standard_columns(ColumnOptions options) {
     c.push_back({pad_column("", p), ColumnType::f32, "N"});
   for (TrunkAxis a : kTrunkAxes)
     c.push_back({axis_column("plan_", a), ColumnType::f32, "deg"});
+  for (std::string_view term : kTermNames)
+    c.push_back({fmt::format("term_{}_duty", term), ColumnType::f32, ""});
   if (options.simulation_truth) {
     for (std::size_t j = 0; j < kJointCount; ++j) {
       c.push_back({joint_column("true_", j, "_deg"), ColumnType::f32, "deg"});
@@ -124,6 +126,8 @@ StandardColumnIds StandardColumnIds::resolve(const Schema& schema) {
     ids.plan_deg[a] = schema.find(axis_column("plan_", kTrunkAxes[a]));
     ids.trunk_deg[a] = schema.find(axis_column("trunk_", kTrunkAxes[a]));
   }
+  for (std::size_t k = 0; k < kTermNames.size(); ++k)
+    ids.term_duty[k] = schema.find(fmt::format("term_{}_duty", kTermNames[k]));
   return ids;
 }
 

@@ -143,9 +143,17 @@ struct StandardColumnIds {
   PerJoint true_deg, true_vel_deg_s;
   PerPad true_pad_N;
   PerAxis trunk_deg;
+  /// Σ_j |duty| of each part of the control law (kTermNames order): the term shares.
+  std::array<Id, 5> term_duty;
 
   static StandardColumnIds resolve(const Schema& schema);
 };
+
+/// The parts of the control law whose Σ_j |duty| is recorded every tick as `term_<name>_duty`
+/// (docs/control.md, "Term shares"): the nominal model's feedforward, the linear terms, the
+/// integral, the sliding-mode terms, the disturbance observer.
+inline constexpr std::array<std::string_view, 5> kTermNames{"model", "linear", "integral",
+                                                            "sliding", "observer"};
 
 /// Names of the standard columns, for code that builds or reads them.
 std::string joint_column(std::string_view prefix, std::size_t joint, std::string_view suffix);

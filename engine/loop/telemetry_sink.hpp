@@ -2,6 +2,7 @@
 // connects a sink to the session recorder (sessions/), tests to memory.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string_view>
 
@@ -27,6 +28,8 @@ struct TickTelemetry {
   JointVector measured_deg = JointVector::Zero();
   JointVector velocity_estimate_deg_s = JointVector::Zero();
   JointVector duty = JointVector::Zero();
+  /// Σ_j |duty| of each part of the law: model, linear, integral, sliding, observer.
+  std::array<double, 5> term_duty{};
   PadForces pad_force_N{};
   TrunkPosture planned;
   bool has_truth = false;  ///< simulation: `truth` is the plant's real state

@@ -228,6 +228,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       if (control.saturated_count > 0) ++result.saturated_ticks;
     } else {
       control.duty.setZero();
+      control.abs_terms = JointTerms{};
       parts.plant.actuate(zero_duty);
     }
 
@@ -255,6 +256,9 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.measured_deg = frame.angle_deg;
     tick.velocity_estimate_deg_s = control.velocity_deg_s;
     tick.duty = control.duty;
+    tick.term_duty = {control.abs_terms.model_duty, control.abs_terms.linear_duty,
+                      control.abs_terms.integral_duty, control.abs_terms.sliding_duty,
+                      control.abs_terms.observer_duty};
     tick.pad_force_N = frame.pad_force_N;
     tick.planned = reference.posture;
     if (parts.truth != nullptr) tick.truth = parts.truth->truth();
