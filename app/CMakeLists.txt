@@ -11,9 +11,12 @@ add_executable(dorsa
   check_command.cpp
   plan_command.cpp
   differentiate_command.cpp
+  patient_command.cpp
+  progress_command.cpp
+  report_inputs.cpp
 )
 target_include_directories(dorsa PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(dorsa PRIVATE dorsa_sessions dorsa_plan dorsa_dsl dorsa_engine CLI11::CLI11 fmt::fmt dorsa_warnings)
+target_link_libraries(dorsa PRIVATE dorsa_sessions dorsa_plan dorsa_dsl dorsa_engine CLI11::CLI11 fmt::fmt tomlplusplus::tomlplusplus dorsa_warnings)
 target_compile_definitions(dorsa PRIVATE
   DORSA_VERSION="${PROJECT_VERSION}"
   DORSA_BUILTIN_MODELS_DIR="${DORSA_SOURCE_MODELS_DIR}"

@@ -1,6 +1,7 @@
 #include "dsl/patient_profile.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -74,6 +75,8 @@ class ProfileReader {
         profile.name = string(node, "name").value_or("");
       } else if (k == "notes") {
         string(node, "notes");
+      } else if (k == "born_year") {
+        year(node);  // shown by reports (app/report_inputs.hpp reads it); checked here
       } else if (k == "height_m") {
         profile.height_m = bounded(node, "height_m", "height", kMinHeight_m, kMaxHeight_m, "m");
       } else if (k == "mass_kg") {
@@ -88,8 +91,8 @@ class ProfileReader {
       } else if (k == "maxima") {
         maxima(node, profile.maxima);
       } else {
-        unknown(key, {"id", "name", "notes", "height_m", "mass_kg", "speed_limit_deg_s",
-                      "force_limit_N", "maxima"});
+        unknown(key, {"id", "name", "notes", "born_year", "height_m", "mass_kg",
+                      "speed_limit_deg_s", "force_limit_N", "maxima"});
       }
     }
     if (!has_id_)
@@ -156,6 +159,24 @@ class ProfileReader {
     }
     error(node, fmt::format("`{}` must be a number ({})", key, unit));
     return std::nullopt;
+  }
+
+  /// Plausible years of birth (a typo guard; reports show the year as written).
+  static constexpr std::int64_t kMinBornYear = 1900, kMaxBornYear = 2100;
+
+  std::optional<int> year(const toml::node& node) {
+    const auto* integer = node.as_integer();
+    if (integer == nullptr) {
+      error(node, "`born_year` must be a whole year, e.g. `born_year = 1961`");
+      return std::nullopt;
+    }
+    const std::int64_t value = integer->get();
+    if (value < kMinBornYear || value > kMaxBornYear) {
+      error(node, fmt::format("a year of birth of {} is implausible: it must be between {} and {}",
+                              value, kMinBornYear, kMaxBornYear));
+      return std::nullopt;
+    }
+    return static_cast<int>(value);
   }
 
   std::optional<double> bounded(const toml::node& node, std::string_view key, std::string_view what,
