@@ -27,6 +27,11 @@ find_package(fmt REQUIRED)
 # Every target of the project compiles with these.
 add_library(dorsa_warnings INTERFACE)
 target_compile_options(dorsa_warnings INTERFACE -Wall -Wextra $<$<BOOL:${DORSA_WERROR}>:-Werror>)
+# GCC 12's -Wrestrict misfires inside libstdc++'s std::string operator+ at -O3 (GCC bug 105329):
+# it stays a warning there, never an error, until the compiler is fixed (GCC 13).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(dorsa_warnings INTERFACE -Wno-error=restrict)
+endif()
 
 if(DORSA_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
