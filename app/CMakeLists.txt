@@ -32,9 +32,12 @@ add_executable(dorsa
   console_command.cpp
   console/terminal.cpp
   console/console_app.cpp
+  patient_command.cpp
+  progress_command.cpp
+  report_inputs.cpp
 )
 target_include_directories(dorsa PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(dorsa PRIVATE dorsa_console_model PkgConfig::NCURSESW dorsa_sessions dorsa_plan dorsa_dsl dorsa_engine dorsa_device dorsa_engine_tools CLI11::CLI11 fmt::fmt dorsa_warnings)
+target_link_libraries(dorsa PRIVATE dorsa_console_model PkgConfig::NCURSESW dorsa_sessions dorsa_plan dorsa_dsl dorsa_engine dorsa_device dorsa_engine_tools CLI11::CLI11 fmt::fmt tomlplusplus::tomlplusplus dorsa_warnings)
 target_compile_definitions(dorsa PRIVATE
   DORSA_VERSION="${PROJECT_VERSION}"
   DORSA_BUILTIN_MODELS_DIR="${DORSA_SOURCE_MODELS_DIR}"

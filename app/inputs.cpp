@@ -6,6 +6,7 @@
 #include "dsl/language_limits.hpp"
 #include "dsl/text/text_file.hpp"
 #include "engine/plant/pad_consistent_kinematic_map.hpp"
+#include "sessions/patient_registry.hpp"
 #include "sessions/session_paths.hpp"
 
 namespace dorsa::app {
@@ -17,8 +18,34 @@ std::optional<std::string> read_or_complain(const std::string& path, std::size_t
   return std::move(file.text);
 }
 
-Loaded<std::optional<PatientProfile>> load_patient(const std::string& path, std::ostream& err) {
-  if (path.empty()) return {std::optional<PatientProfile>{}, kExitOk};
+namespace {
+
+/// `--patient P`: a path when P has a `/` or ends in `.toml`, else an id of the patient registry
+/// (sessions/patient_registry.hpp; archived patients are refused). Nullopt after a message.
+std::optional<std::string> patient_file(const std::string& given, std::ostream& err) {
+  if (given.find('/') != std::string::npos || given.ends_with(".toml")) return given;
+  const sessions::PatientRegistry registry{sessions::default_patients_root()};
+  sessions::RegisteredPatient patient;
+  if (const sessions::Status s = registry.find(given, patient); !s.ok()) {
+    err << "dorsa: --patient " << given << ": " << s.error
+        << " (a profile file is named by a path with a `/` or ending in .toml)\n";
+    return std::nullopt;
+  }
+  if (patient.archived) {
+    err << "dorsa: patient '" << given << "' is archived (" << patient.file.string()
+        << "): archived patients get no new therapies\n";
+    return std::nullopt;
+  }
+  return patient.file.string();
+}
+
+}  // namespace
+
+Loaded<std::optional<PatientProfile>> load_patient(const std::string& given, std::ostream& err) {
+  if (given.empty()) return {std::optional<PatientProfile>{}, kExitOk};
+  const std::optional<std::string> file = patient_file(given, err);
+  if (!file) return {std::nullopt, kExitUsage};
+  const std::string& path = *file;
   const std::optional<std::string> text = read_or_complain(path, dsl::kMaxProfileBytes, err);
   if (!text) return {std::nullopt, kExitUsage};
   Result<PatientProfile> profile = dsl::load_patient_profile(*text, path);

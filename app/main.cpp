@@ -8,6 +8,7 @@
 
 #include "app/command.hpp"
 #include "app/exit_codes.hpp"
+#include "app/registry_commands.hpp"
 
 namespace {
 
@@ -48,6 +49,8 @@ int main(int argc, char** argv) {
       add_export_command(cli, context),
       add_differentiate_command(cli, context),
       add_console_command(cli, context),
+      add_patient_command(cli, context),
+      add_progress_command(cli, context),
   };
   // clang-format on
 

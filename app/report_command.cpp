@@ -1,5 +1,7 @@
-// dorsa report SESSION [--json] [--settle S] [--sessions DIR]: the figures of one recorded
-// session (sessions/metrics.hpp), as text or one JSON object.
+// dorsa report SESSION [--json] [--html OUT] [--pdf OUT] [--settle S] [--sessions DIR]: one
+// recorded session for the clinician first (range of motion, repetitions, forces, events:
+// sessions/clinical.hpp) and for the engineer after (sessions/metrics.hpp), as text, one JSON
+// object, a self-contained HTML page or its PDF.
 #include <cmath>
 #include <memory>
 #include <ostream>
@@ -8,6 +10,9 @@
 #include "app/command.hpp"
 #include "app/exit_codes.hpp"
 #include "app/inputs.hpp"
+#include "app/report_inputs.hpp"
+#include "sessions/clinical.hpp"
+#include "sessions/html_report.hpp"
 #include "sessions/metrics.hpp"
 #include "sessions/report.hpp"
 #include "sessions/session_paths.hpp"
@@ -20,6 +25,7 @@ struct ReportOptions {
   std::string session;
   std::string sessions_root;
   bool json = false;
+  std::string html, pdf;
   double settle_s = sessions::MetricsOptions{}.settle_s;
 };
 
@@ -31,10 +37,35 @@ int run_report(const ReportOptions& options, const Context& context) {
   sessions::MetricsOptions metrics_options;
   metrics_options.settle_s = options.settle_s;
   const sessions::Metrics metrics = sessions::compute_metrics(session.telemetry(), metrics_options);
-  if (options.json)
-    *context.out << sessions::report_json(session, metrics).dump(2) << '\n';
-  else
-    *context.out << sessions::report_text(session, metrics);
+  const ReplayedPlan plan = replay_plan(session);
+  sessions::ClinicalSummary clinical =
+      sessions::clinical_summary(session, plan.plan ? &*plan.plan : nullptr);
+  clinical.plan_problem = plan.problem;
+  const sessions::PatientDisplay patient = patient_display(session);
+
+  if (!options.html.empty() || !options.pdf.empty()) {
+    const sessions::RenderOptions render = sessions::render_options_from_environment(DORSA_VERSION);
+    std::string html;
+    if (const sessions::Status s =
+            sessions::session_html(session, metrics, clinical, patient, render, html);
+        !s.ok()) {
+      *context.err << "dorsa: " << s.error << '\n';
+      return kExitUsage;
+    }
+    if (!write_output(options.html, options.pdf, html, render, *context.err)) return kExitUsage;
+  }
+  if (options.json) {
+    nlohmann::json report = sessions::report_json(session, metrics);
+    report["clinical"] = sessions::clinical_json(clinical);
+    if (!patient.name.empty()) report["patient_name"] = patient.name;
+    *context.out << report.dump(2) << '\n';
+  } else if (options.html.empty() && options.pdf.empty()) {
+    *context.out << "Patient   " << patient.id
+                 << (patient.name.empty() ? std::string{} : " (" + patient.name + ")") << "\n\n"
+                 << sessions::clinical_text(clinical) << "\n"
+                 << "For the engineer\n----------------\n"
+                 << sessions::report_text(session, metrics);
+  }
   context.out->flush();
   return kExitOk;
 }
@@ -52,6 +83,11 @@ Command add_report_command(CLI::App& parent, const Context& context) {
          "Session folder, or its path under the sessions folder (PATIENT/DATE-TIME-SCRIPT)")
       ->required();
   cli->add_flag("--json", options->json, "Print one JSON object instead of text");
+  cli->add_option(
+      "--html", options->html,
+      "Write the clinical report as one self-contained HTML page (screen and A4 print)");
+  cli->add_option("--pdf", options->pdf,
+                  "Write the same report as PDF (A4), printed by headless Chromium");
   cli->add_option("--settle", options->settle_s,
                   "Start of the settled window, seconds after the therapy starts (default 5)")
       ->check(CLI::NonNegativeNumber);
@@ -61,7 +97,10 @@ Command add_report_command(CLI::App& parent, const Context& context) {
   cli->footer(
       "Figures are defined in docs/sessions.md. The settled window holds the records with "
       "t >= --settle in mode run. A session whose writer died is marked interrupted.\n"
-      "Exit status: 0 report printed, 2 bad arguments or a missing, unreadable or damaged "
+      "--html and --pdf draw their plots with gnuplot and print with chromium (docs/reports.md); "
+      "both files are 0600.\n"
+      "Exit status: 0 report printed, 2 bad arguments, a missing helper program or a missing, "
+      "unreadable or damaged "
       "session.");
   return Command{cli, [options, &context] { return run_report(*options, context); }};
 }

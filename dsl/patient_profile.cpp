@@ -57,7 +57,8 @@ Result<PatientProfile> read_profile(settings::SettingsFile f) {
   profile.profile_path = f.path();
   if (!f.parsed()) return Result<PatientProfile>::failure(f.take_diagnostics());
   std::string notes;
-  bool has_id = false;
+  bool has_id = false, has_born_year = false;
+  int born_year = 0;
   settings::Fields maxima;
   for (const MaximumKey& m : kMaximumKeys) {
     AxisMaxima& axis = profile.maxima[static_cast<std::size_t>(m.axis)];
@@ -76,6 +77,10 @@ Result<PatientProfile> read_profile(settings::SettingsFile f) {
            .seen(has_id),
        settings::string("name", profile.name).optional(),
        settings::string("notes", notes).optional(),
+       settings::integer("born_year", born_year, Range::closed(kMinBornYear, kMaxBornYear))
+           .because("not a plausible year of birth (a whole year, e.g. `born_year = 1961`)")
+           .seen(has_born_year)
+           .optional(),
        settings::real("height_m", profile.height_m, Range::closed(kMinHeight_m, kMaxHeight_m), "m")
            .because("not a plausible height (cm for m?)")
            .optional(),
@@ -101,6 +106,7 @@ Result<PatientProfile> read_profile(settings::SettingsFile f) {
                               "letters, digits, `_`, `-` and `.`, not starting with `.` or `-`",
                               kMaxPatientIdLength));
   }
+  if (has_born_year) profile.born_year = born_year;
   if (profile.name.empty()) profile.name = profile.id;
   if (!f.ok()) return Result<PatientProfile>::failure(f.take_diagnostics());
   return Result<PatientProfile>::success(std::move(profile), f.take_diagnostics());

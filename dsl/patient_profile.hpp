@@ -18,6 +18,8 @@ inline constexpr std::size_t kMaxPatientIdLength = 64;
 /// Plausible bounds of a patient's body, to catch unit slips (cm for m, g for kg).
 inline constexpr double kMinHeight_m = 0.5, kMaxHeight_m = 2.5;
 inline constexpr double kMinMass_kg = 10.0, kMaxMass_kg = 400.0;
+/// Plausible years of birth (a typo guard; reports show the year as written).
+inline constexpr int kMinBornYear = 1900, kMaxBornYear = 2100;
 
 /// Reads a patient profile. `path` names the file in diagnostics and is kept in the profile.
 Result<PatientProfile> load_patient_profile(std::string_view toml_text, std::string_view path);

@@ -10,6 +10,10 @@ packages=(
   libeigen3-dev libboost1.81-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libmujoco-dev libqhull-dev libncurses-dev  # mujoco's CMake target names libqhull_r's include dir
   libssl-dev  # sessions: SHA-256 of the script in the manifest (libcrypto)
+  libzstd-dev  # sessions: compressed telemetry blocks
+  # clinical reports: plots (gnuplot's svg terminal), PDF and the tests' rendering (headless
+  # Chromium), the font both use
+  gnuplot-nox chromium fonts-dejavu-core
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
   # libFuzzer and sanitizers (clang's runtime), symbolized reports

@@ -18,6 +18,7 @@
 
 #include "dsl/plan/event_kind.hpp"
 #include "sessions/report_keys.hpp"
+#include "sessions/clinical.hpp"
 #include "sessions/session_paths.hpp"
 #include "sessions/telemetry_file.hpp"
 
@@ -63,7 +64,9 @@ struct SessionRecorder::Impl {
         ring(options.ring_records * (kFrameSeqBytes + schema.record_bytes())),
         events(options.event_slots),
         metrics(schema, period_s, options.metrics),
-        t_column(schema.find("t_s")) {}
+        t_column(schema.find("t_s")),
+        encoder(frame_bytes(schema), options.compression_level),
+        range(schema) {}
 
   const Schema& schema;
   RecorderOptions options;
@@ -86,6 +89,10 @@ struct SessionRecorder::Impl {
   std::uint64_t pending_frames = 0;
   double pending_first_t = 0.0, last_t = 0.0;
   std::uint64_t written_records = 0;
+  BlockEncoder encoder;            ///< version 2 blocks
+  RangeAccumulator range;          ///< the clinical figures `dorsa progress` reads
+  std::uint64_t raw_bytes = 0;     ///< frames handed over, before compression
+  std::uint64_t stored_bytes = 0;  ///< what reached the file for them
   std::uint64_t events_written = 0;
   std::uint64_t dropped_reported = 0;
   Clock::time_point last_flush, last_sync, last_drop_report;
@@ -163,7 +170,8 @@ Status SessionRecorder::create(const fs::path& root, const SessionInfo& info,
   const fs::path telemetry_path = impl->folder / kTelemetryFile;
   if (Status s = open_private_file(telemetry_path, true, true, impl->telemetry_fd); !s.ok())
     return s;
-  const std::string header = encode_telemetry_header(recorder->schema_, info.control_period_s);
+  const std::string header =
+      encode_telemetry_header(recorder->schema_, info.control_period_s, options.compression);
   if (Status s = write_all(impl->telemetry_fd.get(), header.data(), header.size(), telemetry_path);
       !s.ok())
     return s;
@@ -174,12 +182,14 @@ Status SessionRecorder::create(const fs::path& root, const SessionInfo& info,
       !s.ok())
     return s;
 
-  const json telemetry{{"file", kTelemetryFile},
-                       {"format", "dorsa-telemetry"},
-                       {"format_version", kTelemetryFormatVersion},
-                       {"columns", recorder->schema_.size()},
-                       {"record_bytes", recorder->schema_.record_bytes()},
-                       {"frame_bytes", frame_bytes(recorder->schema_)}};
+  const bool zstd = options.compression == TelemetryCompression::zstd;
+  json telemetry{{"file", kTelemetryFile},
+                 {"format", "dorsa-telemetry"},
+                 {"format_version", zstd ? kTelemetryFormatVersion : kTelemetryFormatVersionPlain},
+                 {"columns", recorder->schema_.size()},
+                 {"record_bytes", recorder->schema_.record_bytes()},
+                 {"frame_bytes", frame_bytes(recorder->schema_)}};
+  telemetry["compression"] = zstd ? "zstd" : "none";
   impl->manifest = initial_manifest(info, patient, start, telemetry);
   if (Status s = write_file_atomic(impl->folder / kManifestFile, impl->manifest.dump(2) + "\n");
       !s.ok())
@@ -284,6 +294,7 @@ bool SessionRecorder::Impl::drain_records() {
     last_t = t;
     ++pending_frames;
     metrics.add(record);
+    range.add(record);
     any = true;
     // Never hold more than a flush's worth when the loop runs far faster than real time.
     if (t_column && last_t - pending_first_t + period_s >= options.flush_session_s) break;
@@ -348,9 +359,14 @@ void SessionRecorder::Impl::report_drops(std::uint64_t dropped_total, Clock::tim
 
 void SessionRecorder::Impl::flush(Clock::time_point now) {
   if (io_error.empty()) {
+    std::span<const std::byte> bytes{pending};
+    if (options.compression == TelemetryCompression::zstd) bytes = encoder.encode(bytes);
+    // One write(2) a block: a kill cannot tear it (a power loss can, and the reader copes).
     if (Status s =
-            write_all(telemetry_fd.get(), pending.data(), pending.size(), folder / kTelemetryFile);
+            write_all(telemetry_fd.get(), bytes.data(), bytes.size(), folder / kTelemetryFile);
         s.ok()) {
+      raw_bytes += pending.size();
+      stored_bytes += bytes.size();
       written_records += pending_frames;
       unsynced = true;
     } else {
@@ -427,6 +443,9 @@ Status SessionRecorder::finish(const SessionEnd& end) {
   finish_manifest(impl.manifest, end.outcome, std::chrono::system_clock::now(), counts,
                   end.summary);
   impl.manifest["metrics"] = compact_metrics_json(impl.metrics.result());
+  impl.manifest["clinical"] = range_json(impl.range.result());
+  impl.manifest["telemetry"]["frames_bytes"] = impl.raw_bytes;
+  impl.manifest["telemetry"]["stored_bytes"] = impl.stored_bytes;
   if (!impl.io_error.empty()) impl.manifest["io_error"] = impl.io_error;
 
   Status status = impl.io_error.empty() ? Status::success() : Status::failure(impl.io_error);

@@ -32,6 +32,7 @@
 #include "sessions/manifest.hpp"
 #include "sessions/metrics.hpp"
 #include "sessions/posix_file.hpp"
+#include "sessions/telemetry_file.hpp"
 
 namespace dorsa::sessions {
 
@@ -45,6 +46,10 @@ struct RecorderOptions {
   /// Start time naming the folder and the manifest; now when unset (tests fix it).
   std::optional<std::chrono::system_clock::time_point> start_time;
   MetricsOptions metrics;  ///< settings of the figures kept in the final manifest
+  /// zstd: format version 2, compressed blocks (one per flush); none: version 1, plain frames.
+  /// Either way the compression runs on the recorder thread, never on the control thread.
+  TelemetryCompression compression = TelemetryCompression::zstd;
+  int compression_level = 3;  ///< zstd's level; 3 keeps up with 40× real time with room to spare
 };
 
 /// How a session ended, as the caller knows it.

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "dsl/plan/event_kind.hpp"
+#include "sessions/clinical.hpp"
 #include "sessions/metrics.hpp"
 #include "sessions/recorder.hpp"
 
@@ -80,6 +81,7 @@ Status Session::mark_interrupted() {
   std::optional<double> first_t, last_t;
   std::uint32_t last_seq = 0;
   MetricsAccumulator metrics{telemetry_.schema(), telemetry_.control_period_s()};
+  RangeAccumulator range{telemetry_.schema()};
   const TelemetryScan scan = telemetry_.for_each([&](std::uint32_t seq, const std::byte* record) {
     if (t_column) {
       last_t = read_value(telemetry_.schema(), record, *t_column);
@@ -87,6 +89,7 @@ Status Session::mark_interrupted() {
     }
     last_seq = seq;
     metrics.add(record);
+    range.add(record);
   });
 
   // The last write to the telemetry is the best estimate of when the writer died.
@@ -104,6 +107,7 @@ Status Session::mark_interrupted() {
                      {"first_t_s", first_t ? json(*first_t) : json(nullptr)},
                      {"last_t_s", last_t ? json(*last_t) : json(nullptr)},
                      {"corrupt_frames", scan.corrupt_frames},
+                     {"corrupt_blocks", scan.corrupt_blocks},
                      {"torn_bytes", scan.torn_bytes},
                      {"missing_records", scan.missing_seq}};
   json manifest = manifest_;
@@ -116,6 +120,7 @@ Status Session::mark_interrupted() {
   counts["ticks"] = scan.frames == 0 ? 0 : static_cast<std::uint64_t>(last_seq) + 1;
   counts["dropped_records"] = scan.missing_seq;
   manifest["metrics"] = compact_metrics_json(metrics.result());
+  manifest["clinical"] = range_json(range.result());
 
   // The event log first: if we die between the two writes, the next reader marks again.
   const fs::path events = folder_ / kEventsFile;

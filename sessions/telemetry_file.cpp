@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include <boost/crc.hpp>
 #include <fcntl.h>
@@ -11,6 +12,7 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zstd.h>
 
 namespace dorsa::sessions {
 
@@ -39,21 +41,30 @@ std::uint32_t crc32(const std::byte* data, std::size_t size) {
 
 }  // namespace
 
-std::string encode_telemetry_header(const Schema& schema, double control_period_s) {
+std::string encode_telemetry_header(const Schema& schema, double control_period_s,
+                                    TelemetryCompression compression) {
   json columns = json::array();
   for (const Column& c : schema.columns())
     columns.push_back({{"name", c.name}, {"type", type_name(c.type)}, {"unit", c.unit}});
-  const json header{{"format", "dorsa-telemetry"},
-                    {"version", kTelemetryFormatVersion},
-                    {"byte_order", "little"},
-                    {"frame", "u32 seq, record, u32 crc32(seq + record)"},
-                    {"record_bytes", schema.record_bytes()},
-                    {"frame_bytes", frame_bytes(schema)},
-                    {"control_period_s", control_period_s},
-                    {"columns", columns}};
+  const bool zstd = compression == TelemetryCompression::zstd;
+  const std::uint32_t version = zstd ? kTelemetryFormatVersion : kTelemetryFormatVersionPlain;
+  json header{{"format", "dorsa-telemetry"},
+              {"version", version},
+              {"byte_order", "little"},
+              {"frame", "u32 seq, record, u32 crc32(seq + record)"},
+              {"record_bytes", schema.record_bytes()},
+              {"frame_bytes", frame_bytes(schema)},
+              {"control_period_s", control_period_s},
+              {"columns", columns}};
+  if (zstd) {
+    header["compression"] = "zstd";
+    header["block"] =
+        "\"DTZB\", u32 frames, u32 raw bytes, u32 stored bytes, u32 crc32(previous 16 bytes + "
+        "stored), stored = zstd(byte-shuffle(frame XOR previous frame of the block))";
+  }
   const std::string text = header.dump();
   std::string out{kTelemetryMagic};
-  put_u32(out, kTelemetryFormatVersion);
+  put_u32(out, version);
   put_u32(out, static_cast<std::uint32_t>(text.size()));
   out += text;
   out.resize((out.size() + 7) / 8 * 8, '\0');
@@ -72,6 +83,74 @@ bool frame_intact(std::span<const std::byte> frame) {
          get_u32(frame.data() + frame.size() - kFrameCrcBytes);
 }
 
+namespace {
+
+/// Frame k XOR frame k−1 (frame 0 as is), then byte b of every frame together: the transform of
+/// a version 2 block, from `frames` into `out`.
+void shuffle_deltas(const std::byte* frames, std::size_t count, std::size_t frame, std::byte* out) {
+  for (std::size_t b = 0; b < frame; ++b) {
+    std::byte previous{0};
+    std::byte* column = out + b * count;
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::byte value = frames[k * frame + b];
+      column[k] = value ^ previous;
+      previous = value;
+    }
+  }
+}
+
+void unshuffle_deltas(const std::byte* in, std::size_t count, std::size_t frame,
+                      std::byte* frames) {
+  for (std::size_t b = 0; b < frame; ++b) {
+    std::byte previous{0};
+    const std::byte* column = in + b * count;
+    for (std::size_t k = 0; k < count; ++k) {
+      previous = previous ^ column[k];
+      frames[k * frame + b] = previous;
+    }
+  }
+}
+
+void put_u32_at(std::byte* at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i)
+    at[i] = static_cast<std::byte>((v >> (8 * i)) & 0xFFu);
+}
+
+}  // namespace
+
+BlockEncoder::BlockEncoder(std::size_t frame_bytes, int level)
+    : frame_(frame_bytes), level_(level), context_(ZSTD_createCCtx()) {}
+
+BlockEncoder::~BlockEncoder() {
+  ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(context_));
+}
+
+std::span<const std::byte> BlockEncoder::encode(std::span<const std::byte> frames) {
+  const std::size_t count = frames.size() / frame_;
+  const std::size_t raw = count * frame_;
+  if (shuffled_.size() < raw) shuffled_.resize(raw);
+  shuffle_deltas(frames.data(), count, frame_, shuffled_.data());
+  const std::size_t bound = ZSTD_compressBound(raw);
+  if (block_.size() < kBlockHeaderBytes + bound) block_.resize(kBlockHeaderBytes + bound);
+  std::size_t stored =
+      ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(context_), block_.data() + kBlockHeaderBytes, bound,
+                        shuffled_.data(), raw, level_);
+  if (ZSTD_isError(stored)) {
+    // Cannot happen with a bound-sized buffer; keep the frames rather than lose them: a level-0
+    // "compression" of raw bytes is still a valid zstd frame.
+    stored = ZSTD_compress(block_.data() + kBlockHeaderBytes, bound, shuffled_.data(), raw, 1);
+  }
+  std::memcpy(block_.data(), kBlockMagic.data(), 4);
+  put_u32_at(block_.data() + 4, static_cast<std::uint32_t>(count));
+  put_u32_at(block_.data() + 8, static_cast<std::uint32_t>(raw));
+  put_u32_at(block_.data() + 12, static_cast<std::uint32_t>(stored));
+  boost::crc_32_type crc;
+  crc.process_bytes(block_.data(), 16);
+  crc.process_bytes(block_.data() + kBlockHeaderBytes, stored);
+  put_u32_at(block_.data() + 16, crc.checksum());
+  return {block_.data(), kBlockHeaderBytes + stored};
+}
+
 TelemetryFile::TelemetryFile(TelemetryFile&& other) noexcept {
   *this = std::move(other);
 }
@@ -85,6 +164,7 @@ TelemetryFile& TelemetryFile::operator=(TelemetryFile&& other) noexcept {
     map_ = std::exchange(other.map_, nullptr);
     map_bytes_ = std::exchange(other.map_bytes_, 0);
     data_offset_ = other.data_offset_;
+    version_ = other.version_;
   }
   return *this;
 }
@@ -123,9 +203,10 @@ Status TelemetryFile::open(const fs::path& path, TelemetryFile& out) {
   if (std::memcmp(file.map_, kTelemetryMagic.data(), kTelemetryMagic.size()) != 0)
     return bad("wrong magic (expected DORSATLM)");
   const std::uint32_t version = get_u32(file.map_ + 8);
-  if (version != kTelemetryFormatVersion)
-    return bad(
-        fmt::format("format version {} (this dorsa reads {})", version, kTelemetryFormatVersion));
+  if (version != kTelemetryFormatVersion && version != kTelemetryFormatVersionPlain)
+    return bad(fmt::format("format version {} (this dorsa reads {} and {})", version,
+                           kTelemetryFormatVersionPlain, kTelemetryFormatVersion));
+  file.version_ = version;
   const std::uint32_t text_bytes = get_u32(file.map_ + 12);
   if (16 + static_cast<std::size_t>(text_bytes) > size) return bad("header cut short");
 
@@ -147,6 +228,8 @@ Status TelemetryFile::open(const fs::path& path, TelemetryFile& out) {
   file.schema_ = Schema{std::move(columns)};
   if (header.value("frame_bytes", std::size_t{0}) != frame_bytes(file.schema_))
     return bad("frame size does not match its columns");
+  if (version == kTelemetryFormatVersion && header.value("compression", std::string{}) != "zstd")
+    return bad("format version 2 without its compression (zstd)");
   file.control_period_s_ = header.value("control_period_s", 0.0);
   if (!(file.control_period_s_ > 0.0) || !std::isfinite(file.control_period_s_))
     return bad("no valid control period");
@@ -158,6 +241,7 @@ Status TelemetryFile::open(const fs::path& path, TelemetryFile& out) {
 
 TelemetryScan TelemetryFile::for_each(
     const std::function<void(std::uint32_t, const std::byte*)>& visit) const {
+  if (version_ == kTelemetryFormatVersion) return for_each_block(visit);
   TelemetryScan scan;
   const std::size_t frame = frame_bytes(schema_);
   const std::size_t body = map_bytes_ - data_offset_;
@@ -191,6 +275,86 @@ TelemetryScan TelemetryFile::for_each(
     ++scan.frames;
     if (visit) visit(seq, at + kFrameSeqBytes);
   }
+  return scan;
+}
+
+TelemetryScan TelemetryFile::for_each_block(
+    const std::function<void(std::uint32_t, const std::byte*)>& visit) const {
+  TelemetryScan scan;
+  const std::size_t frame = frame_bytes(schema_);
+  std::vector<std::byte> raw, frames;
+  std::uint64_t expected_seq = 0;
+  bool first = true;
+  ZSTD_DCtx* context = ZSTD_createDCtx();
+  constexpr std::size_t kReleaseBytes = std::size_t{8} << 20;
+  const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  std::size_t released = 0;
+  const auto is_magic = [&](std::size_t at) {
+    return at + 4 <= map_bytes_ && std::memcmp(map_ + at, kBlockMagic.data(), 4) == 0;
+  };
+  // Bytes that form no intact block are skipped up to the next block's magic; a damaged run
+  // followed by a good block is a corrupt block, one that runs to the end is the torn tail.
+  std::optional<std::size_t> damaged_from;
+  std::size_t at = data_offset_;
+  while (at < map_bytes_) {
+    if (at - released >= kReleaseBytes) {
+      const std::size_t until = at / page * page;
+      ::madvise(const_cast<std::byte*>(map_) + released, until - released, MADV_DONTNEED);
+      released = until;
+    }
+    const std::size_t left = map_bytes_ - at;
+    bool good = is_magic(at) && left >= kBlockHeaderBytes;
+    std::uint32_t count = 0, raw_bytes = 0, stored = 0;
+    if (good) {
+      count = get_u32(map_ + at + 4);
+      raw_bytes = get_u32(map_ + at + 8);
+      stored = get_u32(map_ + at + 12);
+      good = count > 0 && raw_bytes == static_cast<std::uint64_t>(count) * frame &&
+             kBlockHeaderBytes + static_cast<std::size_t>(stored) <= left;
+    }
+    if (good) {
+      boost::crc_32_type crc;
+      crc.process_bytes(map_ + at, 16);
+      crc.process_bytes(map_ + at + kBlockHeaderBytes, stored);
+      good = crc.checksum() == get_u32(map_ + at + 16);
+    }
+    if (good) {
+      raw.resize(raw_bytes);
+      const std::size_t got = ZSTD_decompressDCtx(context, raw.data(), raw.size(),
+                                                  map_ + at + kBlockHeaderBytes, stored);
+      good = !ZSTD_isError(got) && got == raw_bytes;
+    }
+    if (!good) {
+      if (!damaged_from) damaged_from = at;
+      ++at;
+      while (at < map_bytes_ && !is_magic(at))
+        ++at;
+      continue;
+    }
+    if (damaged_from) {
+      ++scan.corrupt_blocks;
+      damaged_from.reset();
+    }
+    frames.resize(raw_bytes);
+    unshuffle_deltas(raw.data(), count, frame, frames.data());
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::byte* f = frames.data() + k * frame;
+      if (!frame_intact({f, frame})) {
+        ++scan.corrupt_frames;
+        continue;
+      }
+      const std::uint32_t seq = get_u32(f);
+      if (!first && seq > expected_seq) scan.missing_seq += seq - expected_seq;
+      if (first && seq > 0) scan.missing_seq += seq;
+      first = false;
+      expected_seq = static_cast<std::uint64_t>(seq) + 1;
+      ++scan.frames;
+      if (visit) visit(seq, f + kFrameSeqBytes);
+    }
+    at += kBlockHeaderBytes + stored;
+  }
+  if (damaged_from) scan.torn_bytes += map_bytes_ - *damaged_from;
+  ZSTD_freeDCtx(context);
   return scan;
 }
 

@@ -1,6 +1,7 @@
 // The recorder's costs: one push from the control thread (against a memcpy of the same record,
 // the floor of any ring), filling a record, and the writer's throughput to disk (against plain
 // write(2) calls of the same bytes).
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -9,7 +10,12 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "sessions/clinical.hpp"
+#include "sessions/html_report.hpp"
+#include "sessions/metrics.hpp"
+#include "sessions/progress.hpp"
 #include "sessions/recorder.hpp"
+#include "sessions/session_reader.hpp"
 #include "sessions/telemetry_file.hpp"
 
 namespace {
@@ -121,10 +127,14 @@ BENCHMARK(BM_WriteBaseline)->Arg(100000)->Unit(benchmark::kMillisecond)->UseReal
 
 /// A whole session of `records` ticks through the recorder: create, push, finish (drain, CRC,
 /// write, fdatasync, metrics, final manifest).
+/// Arg 1: 0 plain frames (format 1), 1 zstd blocks (format 2): the compression's cost, which is
+/// the recorder thread's alone.
 void BM_RecorderThroughput(benchmark::State& state) {
   const std::size_t records = static_cast<std::size_t>(state.range(0));
   RecorderOptions options;
   options.ring_records = records + 1;  // measure the writer, not drops
+  options.compression =
+      state.range(1) != 0 ? TelemetryCompression::zstd : TelemetryCompression::none;
   std::size_t frame = 0;
   for (auto _ : state) {
     const fs::path root = bench_root();
@@ -151,7 +161,157 @@ void BM_RecorderThroughput(benchmark::State& state) {
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(
       static_cast<double>(state.iterations() * records) * 0.01, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_RecorderThroughput)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RecorderThroughput)
+    ->Args({100000, 0})
+    ->Args({100000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+/// Signals like a therapy's: sigmoid-like sweeps of the plan, joints tracking them through 10-bit
+/// potentiometers (0.35° steps) with noise, the trunk lagging, pads pressing with noise; truth
+/// columns too (a simulated session, the larger kind).
+void fill_realistic(Record& r, const StandardColumnIds& ids, std::uint64_t k, std::mt19937& rng) {
+  std::normal_distribution<double> noise{0.0, 1.0};
+  const double t = 0.01 * static_cast<double>(k);
+  const double phase = 2.0 * M_PI * t / 40.0;
+  const double flexion = 25.0 * (1.0 - std::cos(phase));
+  r.set(*ids.t_s, t);
+  r.set(*ids.segment, static_cast<double>(k / 2000));
+  r.set(*ids.mode, 0);
+  r.set(*ids.hold, (k / 1000) % 2);
+  for (std::size_t j = 0; j < dorsa::kJointCount; ++j) {
+    const double gain = 0.2 + 0.03 * static_cast<double>(j);
+    const double ref = gain * flexion;
+    const double vel = gain * 25.0 * std::sin(phase) * 2.0 * M_PI / 40.0;
+    const double truth = ref + 0.05 * noise(rng);
+    r.set(*ids.ref_deg[j], ref);
+    r.set(*ids.ref_vel_deg_s[j], vel);
+    r.set(*ids.meas_deg[j], std::round(truth / 0.35) * 0.35);
+    r.set(*ids.vel_est_deg_s[j], vel + 0.3 * noise(rng));
+    r.set(*ids.duty[j], 0.1 * std::sin(phase) + 0.02 * noise(rng));
+    if (ids.true_deg[j]) r.set(*ids.true_deg[j], truth);
+    if (ids.true_vel_deg_s[j]) r.set(*ids.true_vel_deg_s[j], vel + 0.1 * noise(rng));
+  }
+  for (std::size_t p = 0; p < dorsa::kPadCount; ++p) {
+    r.set(*ids.pad_N[p], 10.0 + 0.4 * flexion + 0.5 * noise(rng));
+    if (ids.true_pad_N[p]) r.set(*ids.true_pad_N[p], 10.0 + 0.4 * flexion + 0.1 * noise(rng));
+  }
+  r.set(*ids.plan_deg[0], flexion);
+  r.set(*ids.plan_deg[1], 0.0);
+  r.set(*ids.plan_deg[2], 0.0);
+  if (ids.trunk_deg[0]) r.set(*ids.trunk_deg[0], 0.92 * flexion + 0.05 * noise(rng));
+  if (ids.trunk_deg[1]) r.set(*ids.trunk_deg[1], 0.05 * noise(rng));
+  if (ids.trunk_deg[2]) r.set(*ids.trunk_deg[2], 0.05 * noise(rng));
+}
+
+fs::path realistic_session(const fs::path& root, std::size_t records, TelemetryCompression how,
+                           std::string patient = "p0042") {
+  RecorderOptions options;
+  options.ring_records = records + 1;
+  options.compression = how;
+  SessionInfo info = bench_info();
+  info.patient_id = std::move(patient);
+  std::unique_ptr<SessionRecorder> recorder;
+  if (!SessionRecorder::create(root, info, standard_columns({true}), options, recorder).ok())
+    return {};
+  const StandardColumnIds ids = StandardColumnIds::resolve(recorder->schema());
+  Record r = recorder->make_record();
+  std::mt19937 rng{7};
+  for (std::size_t k = 0; k < records; ++k) {
+    fill_realistic(r, ids, k, rng);
+    recorder->push(r);
+  }
+  recorder->finish({});
+  return recorder->folder();
+}
+
+/// Telemetry bytes per recorded minute, plain (format 1) and compressed (format 2).
+void BM_TelemetryBytesPerMinute(benchmark::State& state) {
+  const auto how = state.range(0) != 0 ? TelemetryCompression::zstd : TelemetryCompression::none;
+  constexpr std::size_t kMinute = 6000;
+  double bytes = 0.0;
+  for (auto _ : state) {
+    const fs::path root = bench_root();
+    const fs::path folder = realistic_session(root, kMinute, how);
+    bytes = static_cast<double>(fs::file_size(folder / kTelemetryFile));
+    state.PauseTiming();
+    fs::remove_all(root);
+    state.ResumeTiming();
+  }
+  state.counters["MB_per_min"] = bytes / 1e6;
+}
+BENCHMARK(BM_TelemetryBytesPerMinute)->Arg(0)->Arg(1)->Iterations(2)->Unit(benchmark::kMillisecond);
+
+/// The whole HTML report of a 30-minute session (metrics, clinical figures, gnuplot's plots,
+/// the page), against the text report's read of the same session (compute_metrics alone) as
+/// the baseline in the same run. Bound (issue 12): under 2 s.
+void report_bench(benchmark::State& state, bool html) {
+  static const fs::path root = bench_root();
+  static const fs::path folder = realistic_session(root, 30 * 60 * 100, TelemetryCompression::zstd);
+  if (folder.empty()) {
+    state.SkipWithError("cannot record the session");
+    return;
+  }
+  const RenderOptions render = render_options_from_environment("bench");
+  for (auto _ : state) {
+    Session session;
+    if (!Session::open(folder, session).ok()) {
+      state.SkipWithError("cannot open the session");
+      return;
+    }
+    const Metrics metrics = compute_metrics(session.telemetry(), MetricsOptions{});
+    if (html) {
+      const ClinicalSummary clinical = clinical_summary(session, nullptr);
+      std::string page;
+      if (Status s =
+              session_html(session, metrics, clinical, {"p0042", "Bench", 1961}, render, page);
+          !s.ok()) {
+        state.SkipWithError(s.error.c_str());
+        return;
+      }
+      benchmark::DoNotOptimize(page.data());
+    }
+    benchmark::DoNotOptimize(metrics.samples);
+  }
+}
+void BM_Report30MinMetricsOnly(benchmark::State& state) {
+  report_bench(state, false);
+}
+void BM_Report30MinHtml(benchmark::State& state) {
+  report_bench(state, true);
+}
+BENCHMARK(BM_Report30MinMetricsOnly)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Report30MinHtml)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Progress over 100 sessions of one patient (2 minutes each; progress reads manifests and event
+/// logs, not telemetry), with its HTML page and plots. Bound (issue 12): under 5 s.
+void BM_Progress100Sessions(benchmark::State& state) {
+  static const fs::path root = bench_root();
+  static const bool made = [] {
+    for (int i = 0; i < 100; ++i)
+      if (realistic_session(root, 12000, TelemetryCompression::zstd).empty()) return false;
+    return true;
+  }();
+  if (!made) {
+    state.SkipWithError("cannot record the sessions");
+    return;
+  }
+  const RenderOptions render = render_options_from_environment("bench");
+  for (auto _ : state) {
+    std::vector<ProgressEntry> rows;
+    if (!patient_progress(root, "p0042", rows).ok() || rows.size() != 100) {
+      state.SkipWithError("progress did not list 100 sessions");
+      return;
+    }
+    std::string page;
+    if (Status s = progress_html({"p0042", "Bench", 1961}, rows, render, page); !s.ok()) {
+      state.SkipWithError(s.error.c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(page.data());
+  }
+}
+BENCHMARK(BM_Progress100Sessions)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

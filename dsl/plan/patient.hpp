@@ -17,6 +17,7 @@ struct PatientProfile {
   std::optional<double> force_limit_N;      ///< used where the script sets none
   std::optional<double> height_m;
   std::optional<double> mass_kg;
+  std::optional<int> born_year;  ///< shown by the clinical reports, checked for plausibility
 };
 
 }  // namespace dorsa

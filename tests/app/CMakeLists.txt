@@ -13,3 +13,12 @@ dorsa_add_test(app_control_thread_allocation_test
   SOURCES control_thread_allocation_test.cpp ${PROJECT_SOURCE_DIR}/app/session_sink.cpp
   LIBS dorsa_sessions dorsa_engine dorsa_dsl fmt::fmt
   PROPERTIES LABELS "app;loop" TIMEOUT 300)
+
+# The patient registry, the clinical report (HTML, PDF) and progress, end to end; headless
+# Chromium renders the pages.
+dorsa_add_test(app_reports_test
+  SOURCES patients_reports_test.cpp
+  LIBS dorsa_sessions dorsa_dsl nlohmann_json::nlohmann_json
+  PROPERTIES LABELS "app;end-to-end" TIMEOUT 300)
+target_compile_definitions(app_reports_test PRIVATE DORSA_EXECUTABLE="$<TARGET_FILE:dorsa>")
+add_dependencies(app_reports_test dorsa)

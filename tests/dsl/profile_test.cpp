@@ -56,6 +56,21 @@ rotation_right_deg = 8
   EXPECT_EQ(p.maxima[2].negative_deg, 8.0);
 }
 
+TEST(PatientProfile, TheYearOfBirthIsAWholePlausibleYear) {
+  const Result<PatientProfile> born = load("id = \"p1\"\nborn_year = 1961\n");
+  ASSERT_TRUE(born.ok());
+  EXPECT_EQ(born.value->born_year, 1961);
+  EXPECT_FALSE(load("id = \"p1\"\n").value->born_year.has_value());
+  // Whole years only, between 1900 and 2100: a typo guard, named in the error.
+  for (const char* bad : {"born_year = 1850", "born_year = 2300", "born_year = 1961.5",
+                          "born_year = \"1961\"", "born_year = true"}) {
+    const Result<PatientProfile> r = load(std::string("id = \"p1\"\n") + bad + "\n");
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.diagnostics[0].message.find("born_year"), std::string::npos) << bad;
+    EXPECT_EQ(r.diagnostics[0].line, 2u) << bad;
+  }
+}
+
 TEST(PatientProfile, OnlyTheIdIsRequired) {
   const Result<PatientProfile> r = load("id = \"p1\"\n");
   ASSERT_TRUE(r.ok());

@@ -17,13 +17,20 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempDir;
 
-fs::path ten_second_session(const fs::path& root) {
-  return testing::write_session(root, 1000,
-                                [](Record& r, const StandardColumnIds& ids, std::size_t k) {
-                                  testing::fill_at_rest(r, ids, 0.01 * static_cast<double>(k));
-                                  r.set(*ids.meas_deg[4], 0.5 * static_cast<double>(k));
-                                  r.set(*ids.segment, static_cast<double>(k / 100));
-                                });
+/// `compression`: none writes format version 1 (plain frames), whose byte layout the torn-tail
+/// test edits; zstd (the default) is tested in clinical_test.cpp.
+fs::path ten_second_session(const fs::path& root,
+                            TelemetryCompression compression = TelemetryCompression::zstd) {
+  RecorderOptions options;
+  options.compression = compression;
+  return testing::write_session(
+      root, 1000,
+      [](Record& r, const StandardColumnIds& ids, std::size_t k) {
+        testing::fill_at_rest(r, ids, 0.01 * static_cast<double>(k));
+        r.set(*ids.meas_deg[4], 0.5 * static_cast<double>(k));
+        r.set(*ids.segment, static_cast<double>(k / 100));
+      },
+      {true}, {}, options);
 }
 
 TEST(TelemetryFile, HeaderDescribesEveryColumn) {
@@ -58,7 +65,7 @@ TEST(TelemetryFile, HeaderDescribesEveryColumn) {
 
 TEST(TelemetryFile, TornTailIsDroppedAndCorruptFramesSkipped) {
   TempDir tmp;
-  const fs::path folder = ten_second_session(tmp.path());
+  const fs::path folder = ten_second_session(tmp.path(), TelemetryCompression::none);
   const fs::path path = folder / "telemetry.dtlm";
   TelemetryFile file;
   ASSERT_TRUE(TelemetryFile::open(path, file).ok());

@@ -1,0 +1,122 @@
+// What a physiotherapist reads of a session (docs/reports.md): the range of motion reached
+// against the plan per axis and direction, each movement's repetitions done against planned and
+// the range each reached, pad forces against their limits, force holds and abandoned movements,
+// the supervisor's events in plain words, and decimated series for the plots. One streaming pass
+// over the telemetry; memory stays flat in the session's length.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dsl/plan/pads.hpp"
+#include "dsl/plan/plan.hpp"
+#include "dsl/plan/posture.hpp"
+#include "sessions/columns.hpp"
+
+namespace dorsa::sessions {
+
+class TelemetryFile;
+class Session;
+
+/// The six directions a clinician measures: flexion/extension, side flexion and rotation to the
+/// left and right (positive posture angles are flexion, left side flexion and left rotation).
+inline constexpr std::size_t kDirectionCount = 6;
+struct DirectionRange {
+  std::string name;                    ///< "flexion", "extension", "side_flexion_left", …
+  std::optional<double> planned_deg;   ///< farthest the plan went this way (≥ 0), null: never
+  std::optional<double> achieved_deg;  ///< farthest the patient's trunk went (simulation truth)
+  std::optional<double> orthosis_deg;  ///< not recorded yet: reserved for a measured posture
+};
+
+/// Range of motion and forces from the telemetry alone (also kept in the manifest, so that
+/// `dorsa progress` reads no telemetry).
+struct RangeFigures {
+  std::array<DirectionRange, kDirectionCount> directions;
+  std::array<std::optional<double>, kPadCount> max_pad_force_N;  ///< max |pad_i|, any mode
+  std::optional<double> max_force_N;                             ///< the largest of them
+  bool trunk_recorded = false;  ///< trunk_* columns present (a simulated patient)
+};
+
+/// Accumulates RangeFigures record by record (the recorder thread calls it as it writes).
+class RangeAccumulator {
+ public:
+  explicit RangeAccumulator(const Schema& schema);
+  void add(const std::byte* record);
+  RangeFigures result() const;
+
+ private:
+  const Schema* schema_;
+  StandardColumnIds ids_;
+  std::array<std::optional<double>, kDirectionCount> planned_, achieved_;
+  std::array<std::optional<double>, kPadCount> pads_;
+};
+
+nlohmann::json range_json(const RangeFigures& figures);
+/// Reads what range_json wrote; nullopt when `j` is not such an object.
+std::optional<RangeFigures> parse_range_json(const nlohmann::json& j);
+
+/// One excursion of the script (a movement away from neutral written once, possibly repeated).
+struct MovementFigures {
+  std::string label;  ///< e.g. "flexion 40° (line 4)"
+  std::uint32_t line = 0;
+  std::string direction;             ///< a DirectionRange name
+  double planned_deg = 0.0;          ///< its target, degrees that way
+  std::uint32_t planned_reps = 0;    ///< segments the plan has for it
+  std::uint32_t done_reps = 0;       ///< of them, the ones the therapy got through
+  std::uint32_t abandoned = 0;       ///< abandoned by the supervisor (force)
+  std::vector<double> achieved_deg;  ///< per repetition reached, the farthest the trunk went
+};
+
+/// A supervisor's or operator's event, in plain words.
+struct ClinicalEvent {
+  double t_s = 0.0;
+  std::string kind;   ///< as logged
+  std::string words;  ///< for a clinician
+};
+
+/// Decimated series for the plots: per bucket of records the min and max of each series, so that
+/// a force peak survives however long the session.
+struct PlotSeries {
+  std::vector<double> t_s;
+  std::array<std::vector<double>, kTrunkAxisCount> plan_deg, trunk_deg;
+  std::array<std::vector<double>, kPadCount> pad_N;
+  std::vector<double> force_limit_N;  ///< the lowest pad limit in force (plan), NaN unknown
+};
+
+struct ClinicalSummary {
+  RangeFigures range;
+  bool plan_known = false;   ///< the script was checked again; movements need it
+  std::string plan_problem;  ///< why not, when not
+  std::vector<MovementFigures> movements;
+  std::uint32_t planned_segments = 0, reached_segments = 0;
+  std::array<std::optional<double>, kPadCount> force_limit_N;  ///< lowest limit of each pad
+  std::uint32_t force_holds = 0, abandoned_movements = 0;
+  double force_hold_s = 0.0;
+  std::vector<ClinicalEvent> events;
+  nlohmann::json identified_stiffness;  ///< as the supervisor reported it; null when none
+  PlotSeries series;
+};
+
+struct ClinicalOptions {
+  std::size_t plot_points = 1500;  ///< buckets of the decimated series at most
+};
+
+/// `plan`: the session's script checked again (nullptr: unknown, movements are left out and
+/// `plan_problem` should say why).
+ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
+                                 const ClinicalOptions& options = {});
+
+nlohmann::json clinical_json(const ClinicalSummary& summary);
+
+/// The clinician's part of the text report.
+std::string clinical_text(const ClinicalSummary& summary);
+
+/// "flexion", "side flexion to the left", …
+std::string direction_words(std::string_view direction);
+
+}  // namespace dorsa::sessions

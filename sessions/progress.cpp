@@ -1,0 +1,84 @@
+#include "sessions/progress.hpp"
+
+#include <algorithm>
+#include <optional>
+
+#include "sessions/clinical.hpp"
+#include "sessions/session_paths.hpp"
+#include "sessions/session_reader.hpp"
+
+namespace dorsa::sessions {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::optional<double> number(const json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number()
+             ? std::optional<double>{j[key].get<double>()}
+             : std::nullopt;
+}
+
+}  // namespace
+
+ProgressEntry progress_entry(const fs::path& folder, const std::string& relative) {
+  ProgressEntry e;
+  e.session = relative;
+  e.start_utc = folder.filename().string().substr(0, 15);
+  Session session;
+  if (const Status s = Session::open(folder, session); !s.ok()) {
+    e.problem = s.error;
+    return e;
+  }
+  const json& m = session.manifest();
+  e.start_utc = m.value("start_utc", e.start_utc);
+  e.therapy = m.value("therapy", std::string{});
+  e.outcome = session.writer_alive() ? "recording" : m.value("outcome", std::string{"?"});
+  const json& metrics = m.value("metrics", json::object());
+  e.duration_s = number(metrics, "duration_s");
+  e.rms_error_deg = number(metrics, "rms_error_deg");
+  e.max_abs_error_deg = number(metrics, "max_abs_error_deg");
+  e.range = parse_range_json(m.value("clinical", json(nullptr)));
+  if (!e.range) {
+    // Recorded before the manifest kept these figures: read them from the telemetry once.
+    RangeAccumulator range{session.telemetry().schema()};
+    session.telemetry().for_each([&](std::uint32_t, const std::byte* r) { range.add(r); });
+    e.range = range.result();
+  }
+  std::vector<json> events;
+  std::uint64_t bad = 0;
+  if (session.read_events(events, bad).ok())
+    for (const json& ev : events) {
+      const std::string kind = ev.value("kind", std::string{});
+      if (kind == "force_hold") ++e.force_holds;
+      if (kind.find("abandon") != std::string::npos) ++e.abandoned;
+      if (kind.find("stiffness") != std::string::npos && ev.contains("details"))
+        e.identified_stiffness = ev["details"];
+    }
+  const json& summary = m.value("summary", json::object());
+  if (summary.is_object() && summary.contains("identified_stiffness"))
+    e.identified_stiffness = summary["identified_stiffness"];
+  return e;
+}
+
+Status patient_progress(const fs::path& root, const std::string& patient_id,
+                        std::vector<ProgressEntry>& out) {
+  out.clear();
+  const std::string name = patient_folder_name(patient_id);
+  const fs::path folder = root / name;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return Status::success();
+  std::vector<fs::path> folders;
+  for (fs::directory_iterator it{folder, ec}, end; !ec && it != end; it.increment(ec))
+    if (it->is_directory(ec)) folders.push_back(it->path());
+  if (ec) return Status::failure(errno_message("cannot list", folder, ec.value()));
+  for (const fs::path& f : folders)
+    out.push_back(progress_entry(f, name + "/" + f.filename().string()));
+  std::sort(out.begin(), out.end(), [](const ProgressEntry& a, const ProgressEntry& b) {
+    return a.start_utc != b.start_utc ? a.start_utc < b.start_utc : a.session < b.session;
+  });
+  return Status::success();
+}
+
+}  // namespace dorsa::sessions
