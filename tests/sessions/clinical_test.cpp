@@ -72,7 +72,7 @@ fs::path known_session(const fs::path& root, std::size_t ticks, SessionEnd end =
         // The patient reaches 90 % of the plan in the first repetition, 80 % in the second.
         r.set(*ids.trunk_deg[0], (t < 9.0 ? 0.9 : 0.8) * flexion);
         // Pad 3 peaks at 42.5 N at t = 4.5 s; pad 6 pushes to −12 N (a magnitude of 12).
-        r.set(*ids.pad_N[2], 42.5 - 10.0 * std::abs(t - 4.5));
+        r.set(*ids.pad_N[2], std::max(0.0, 42.5 - 10.0 * std::abs(t - 4.5)));
         r.set(*ids.pad_N[5], -12.0);
       },
       {true}, end, options);
