@@ -31,9 +31,9 @@ using testing::run_process;
 constexpr const char* kScript =
     "therapy \"Report test\"\n"
     "repeat 2 {\n"
-    "  flexion 30 deg in 4 s\n"
+    "  flexion 30 deg in 10 s\n"
     "  hold 1 s\n"
-    "  neutral in 4 s\n"
+    "  neutral in 10 s\n"
     "}\n";
 
 std::string find_program(const std::string& name) {
@@ -111,12 +111,13 @@ class PatientsAndReports : public ::testing::Test {
   }
 
   /// A session of kScript recorded with the real recorder: the plan as checked, the patient's
-  /// trunk at 90 % of it in the first repetition and 80 % in the second (27.0° and 24.0°),
+  /// trunk at 90 % of it in the first repetition (0–21 s) and 80 % in the second (27.0° and 24.0°),
   /// pad 3 peaking at 42.5 N at 4.5 s, one force hold from 4.4 s to 4.9 s.
   fs::path known_session(std::size_t ticks, sessions::Outcome outcome,
                          const std::string& patient = "p0042") const {
     Result<Plan> checked = dsl::check_script(kScript, "report-test.dorsa");
     EXPECT_TRUE(checked.ok());
+    if (!checked.ok()) return {};
     const Plan plan = *checked.value;
     sessions::SessionInfo info;
     info.software_version = "test";
@@ -151,7 +152,7 @@ class PatientsAndReports : public ::testing::Test {
       r.set(*ids.segment, static_cast<double>(seg));
       r.set(*ids.hold, s.kind == SegmentKind::hold ? 1 : 0);
       r.set(*ids.plan_deg[0], flexion);
-      r.set(*ids.trunk_deg[0], (t < 9.0 ? 0.9 : 0.8) * flexion);
+      r.set(*ids.trunk_deg[0], (t < 21.0 ? 0.9 : 0.8) * flexion);
       r.set(*ids.pad_N[2], std::max(0.0, 42.5 - 10.0 * std::abs(t - 4.5)));
       r.set(*ids.pad_N[0], 8.0);
       recorder->push(r);
@@ -312,7 +313,7 @@ TEST_F(PatientsAndReports, AnInvalidEditKeepsTheOldFile) {
 TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   ASSERT_EQ(dorsa({"patient", "add", "p0042", "--name", "Ana Example", "--born", "1961"}).status,
             0);
-  const fs::path session = known_session(1800, sessions::Outcome::completed);
+  const fs::path session = known_session(4200, sessions::Outcome::completed);
   const fs::path html = dir_ / "report.html";
   const fs::path pdf = dir_ / "report.pdf";
   const ProcessResult r =
@@ -335,8 +336,10 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   EXPECT_GE(std::count(page.begin(), page.end(), '<'), 100);
   EXPECT_NE(page.find("<svg"), std::string::npos);
   EXPECT_NE(page.find("Gnuplot"), std::string::npos);
-  for (const std::string fetch : {"http://", "https://", "<link", "<script", "src="})
-    EXPECT_EQ(page.find(fetch == "http://" ? "=\"http://" : fetch), std::string::npos) << fetch;
+  // (xmlns="http://www.w3.org/…" names a namespace; it is never fetched.)
+  for (const std::string fetch :
+       {"href=\"http", "xlink:href=\"http", "src=", "<link", "<script", "url(http", "@import"})
+    EXPECT_EQ(page.find(fetch), std::string::npos) << fetch;
   // The clinician's figures come before the engineer's.
   EXPECT_LT(page.find("Range of motion"), page.find("For the engineer"));
 
@@ -372,11 +375,11 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
 
 TEST_F(PatientsAndReports, ProgressShowsEverySessionStoppedOrNot) {
   ASSERT_EQ(dorsa({"patient", "add", "p0042", "--name", "Ana Example"}).status, 0);
-  known_session(1800, sessions::Outcome::completed);
+  known_session(4200, sessions::Outcome::completed);
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // distinct start seconds
-  known_session(700, sessions::Outcome::stopped);
+  known_session(1200, sessions::Outcome::stopped);  // through the first flexion and its hold
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
-  known_session(1200, sessions::Outcome::safety_stop);
+  known_session(1500, sessions::Outcome::safety_stop);
   known_session(500, sessions::Outcome::completed, "someone-else");
   ProcessResult r = dorsa({"progress", "p0042", "--json"});
   ASSERT_EQ(r.status, 0) << r.err;
