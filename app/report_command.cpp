@@ -15,6 +15,7 @@
 #include "sessions/html_report.hpp"
 #include "sessions/metrics.hpp"
 #include "sessions/report.hpp"
+#include "sessions/report_keys.hpp"
 #include "sessions/session_paths.hpp"
 #include "sessions/session_reader.hpp"
 
@@ -56,8 +57,9 @@ int run_report(const ReportOptions& options, const Context& context) {
   }
   if (options.json) {
     nlohmann::json report = sessions::report_json(session, metrics);
-    report["clinical"] = sessions::clinical_json(clinical);
-    if (!patient.name.empty()) report["patient_name"] = patient.name;
+    report[sessions::key::clinical] = sessions::clinical_json(clinical);
+    report[sessions::key::patient_name] =
+        patient.name.empty() ? nlohmann::json(nullptr) : nlohmann::json(patient.name);
     *context.out << report.dump(2) << '\n';
   } else if (options.html.empty() && options.pdf.empty()) {
     *context.out << "Patient   " << patient.id

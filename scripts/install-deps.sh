@@ -14,6 +14,7 @@ packages=(
   # clinical reports: plots (gnuplot's svg terminal), PDF and the tests' rendering (headless
   # Chromium), the font both use
   gnuplot-nox chromium fonts-dejavu-core
+  poppler-utils  # the report tests read the PDF back (pdfinfo, pdftotext, pdftoppm)
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
   # libFuzzer and sanitizers (clang's runtime), symbolized reports

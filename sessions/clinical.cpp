@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cctype>
 #include <map>
 
 #include <fmt/format.h>
 
+#include "dsl/plan/event_kind.hpp"
+#include "sessions/report_keys.hpp"
 #include "sessions/session_reader.hpp"
 
 namespace dorsa::sessions {
@@ -46,29 +49,55 @@ std::string fixed(const std::optional<double>& v, int decimals, std::string_view
   return fmt::format("{:.{}f}{}", *v, decimals, unit);
 }
 
-/// The event log's words for a clinician. Kinds not known here keep their own message.
-std::string plain_words(const std::string& kind, const std::string& message) {
-  if (kind == "force_hold") return "Paused: a pad pressed harder than its limit (" + message + ")";
-  if (kind == "force_release") return "Resumed: pad forces back within their limits";
-  if (kind == "pause") return "Paused by the therapist";
-  if (kind == "resume") return "Resumed by the therapist";
-  if (kind == "stop") return "Stopped by the therapist: the orthosis slowed to rest";
-  if (kind == "emergency_stop") return "Emergency stop: the drive was cut at once";
-  if (kind == "safety_stop") return "Stopped by the safety supervisor: " + message;
-  if (kind == "fault") return "Stopped by a fault of the orthosis: " + message;
-  if (kind == "interrupted") return "The session was cut off (dorsa ended without closing it)";
-  if (kind == "records_dropped") return "Some telemetry was not recorded (the disk fell behind)";
-  if (kind.find("abandon") != std::string::npos)
-    return "Movement abandoned by the supervisor: " + message;
-  if (kind.find("yield") != std::string::npos)
-    return "The orthosis yielded to the patient's force: " + message;
-  return message.empty() ? kind : message;
-}
+/// How a clinician reads an event kind: `words`, then the event's own message after ": " when
+/// `with_message`; empty words for the loop's bookkeeping, which says nothing to a clinician.
+struct ClinicalWording {
+  EventKind kind;
+  std::string_view words;
+  bool with_message;
+};
 
-/// Events that say nothing to a clinician (the loop's bookkeeping).
-bool clinically_silent(const std::string& kind) {
-  return kind == "start" || kind == "segment" || kind == "overrun" || kind == "complete" ||
-         kind == "session_end";
+/// Kinds without a row here (new ones) read as the meaning kEventKinds gives them.
+constexpr std::array kClinicalWording{
+    ClinicalWording{EventKind::start, "", false},
+    ClinicalWording{EventKind::segment, "", false},
+    ClinicalWording{EventKind::overrun, "", false},
+    ClinicalWording{EventKind::complete, "", false},
+    ClinicalWording{EventKind::session_end, "", false},
+    ClinicalWording{EventKind::force_hold, "Paused: a pad pressed harder than its limit", true},
+    ClinicalWording{EventKind::force_release, "Resumed: pad forces back within their limits",
+                    false},
+    ClinicalWording{EventKind::pause, "Paused by the therapist", false},
+    ClinicalWording{EventKind::resume, "Resumed by the therapist", false},
+    ClinicalWording{EventKind::stop, "Stopped by the therapist: the orthosis slowed to rest", false},
+    ClinicalWording{EventKind::emergency_stop, "Emergency stop: the drive was cut at once", false},
+    ClinicalWording{EventKind::safety_stop, "Stopped by the safety supervisor", true},
+    ClinicalWording{EventKind::fault, "Stopped by a fault of the orthosis", true},
+    ClinicalWording{EventKind::link_lost, "Stopped: the link to the orthosis was lost", true},
+    ClinicalWording{EventKind::interrupted,
+                    "The session was cut off (dorsa ended without closing it)", false},
+    ClinicalWording{EventKind::records_dropped,
+                    "Some telemetry was not recorded (the disk fell behind)", false},
+};
+
+/// The event's words for a clinician; nullopt for bookkeeping. Kinds this dorsa does not know
+/// (a newer writer's) keep their own message.
+std::optional<std::string> plain_words(const std::string& kind, const std::string& message) {
+  const std::optional<EventKind> known = parse_event_kind(kind);
+  if (!known) return message.empty() ? kind : message;
+  const auto with = [&](std::string_view words) {
+    return message.empty() ? std::string{words} : fmt::format("{}: {}", words, message);
+  };
+  for (const ClinicalWording& w : kClinicalWording)
+    if (w.kind == *known) {
+      if (w.words.empty()) return std::nullopt;
+      return w.with_message ? with(w.words) : std::string{w.words};
+    }
+  std::string meaning;
+  for (const EventKindInfo& info : kEventKinds)
+    if (info.value == *known) meaning = std::string{info.meaning};
+  if (!meaning.empty()) meaning[0] = static_cast<char>(std::toupper(meaning[0]));
+  return with(meaning);
 }
 
 /// The one axis a movement is about: the one that changes most.
@@ -167,6 +196,14 @@ class Decimator {
 
 }  // namespace
 
+bool abandons_movement(std::string_view kind) {
+  return kind.find("abandon") != std::string_view::npos;
+}
+
+bool identifies_stiffness(std::string_view kind) {
+  return kind.find("stiffness") != std::string_view::npos;
+}
+
 std::string direction_words(std::string_view direction) {
   if (direction == "flexion") return "flexion";
   if (direction == "extension") return "extension";
@@ -218,19 +255,19 @@ json range_json(const RangeFigures& f) {
   json pads = json::array();
   for (const auto& p : f.max_pad_force_N)
     pads.push_back(opt(p));
-  return json{{"range_of_motion", directions},
-              {"trunk_recorded", f.trunk_recorded},
-              {"max_pad_force_N", pads},
-              {"max_force_N", opt(f.max_force_N)}};
+  return json{{key::range_of_motion, directions},
+              {key::trunk_recorded, f.trunk_recorded},
+              {key::max_pad_force_N, pads},
+              {key::max_force_N, opt(f.max_force_N)}};
 }
 
 std::optional<RangeFigures> parse_range_json(const json& j) {
-  if (!j.is_object() || !j.contains("range_of_motion") || !j["range_of_motion"].is_object())
+  if (!j.is_object() || !j.contains(key::range_of_motion) || !j[key::range_of_motion].is_object())
     return std::nullopt;
   RangeFigures f;
   for (std::size_t d = 0; d < kDirectionCount; ++d) {
     f.directions[d].name = std::string{kDirectionNames[d]};
-    const json& r = j["range_of_motion"].value(f.directions[d].name, json::object());
+    const json& r = j[key::range_of_motion].value(f.directions[d].name, json::object());
     f.directions[d].planned_deg = read_opt(r, "planned_deg");
     f.directions[d].achieved_deg = read_opt(r, "achieved_deg");
   }
@@ -356,14 +393,14 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
     for (const json& e : events) {
       const std::string kind = string_of(e, "kind");
       const double t = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0.0;
-      if (kind == "force_hold") {
+      if (kind == event_name(EventKind::force_hold)) {
         ++out.force_holds;
         hold_start = t;
-      } else if (kind == "force_release" && std::isfinite(hold_start)) {
+      } else if (kind == event_name(EventKind::force_release) && std::isfinite(hold_start)) {
         out.force_hold_s += t - hold_start;
         hold_start = std::numeric_limits<double>::quiet_NaN();
       }
-      if (kind.find("abandon") != std::string::npos) {
+      if (abandons_movement(kind)) {
         ++out.abandoned_movements;
         const json& details = e.value("details", json::object());
         if (plan && details.contains("segment") && details["segment"].is_number_integer()) {
@@ -375,10 +412,10 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
           }
         }
       }
-      if (kind.find("stiffness") != std::string::npos && e.contains("details"))
+      if (identifies_stiffness(kind) && e.contains("details"))
         out.identified_stiffness = e["details"];
-      if (clinically_silent(kind)) continue;
-      out.events.push_back({t, kind, plain_words(kind, string_of(e, "message"))});
+      if (auto words = plain_words(kind, string_of(e, "message")))
+        out.events.push_back({t, kind, std::move(*words)});
     }
   }
   const json& summary = session.manifest().value("summary", json::object());
@@ -413,17 +450,17 @@ json clinical_json(const ClinicalSummary& s) {
   for (const auto& l : s.force_limit_N)
     limits.push_back(opt(l));
   json out = range_json(s.range);
-  out.update({{"plan_known", s.plan_known},
-              {"movements", movements},
-              {"planned_segments", s.planned_segments},
-              {"reached_segments", s.reached_segments},
-              {"force_limit_N", limits},
-              {"force_holds", s.force_holds},
-              {"force_hold_s", s.force_hold_s},
-              {"abandoned_movements", s.abandoned_movements},
-              {"identified_stiffness", s.identified_stiffness},
-              {"events", events}});
-  if (!s.plan_known) out["plan_problem"] = s.plan_problem;
+  out.update({{key::plan_known, s.plan_known},
+              {key::movements, movements},
+              {key::planned_segments, s.planned_segments},
+              {key::reached_segments, s.reached_segments},
+              {key::force_limit_N, limits},
+              {key::force_holds, s.force_holds},
+              {key::force_hold_s, s.force_hold_s},
+              {key::abandoned_movements, s.abandoned_movements},
+              {key::identified_stiffness, s.identified_stiffness},
+              {key::events, events}});
+  if (!s.plan_known) out[key::plan_problem] = s.plan_problem;
   return out;
 }
 

@@ -116,6 +116,12 @@ nlohmann::json clinical_json(const ClinicalSummary& summary);
 /// The clinician's part of the text report.
 std::string clinical_text(const ClinicalSummary& summary);
 
+/// Events of a supervisor that abandons a movement or identifies the patient's stiffness (issue
+/// 8). The engine of this build logs neither: no kind of kEventKinds matches, and the reports say
+/// "none" / "not identified". One place, so that the kinds issue 8 adds are named once here.
+bool abandons_movement(std::string_view kind);
+bool identifies_stiffness(std::string_view kind);
+
 /// "flexion", "side flexion to the left", …
 std::string direction_words(std::string_view direction);
 

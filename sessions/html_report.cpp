@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "dsl/plan/event_kind.hpp"
+#include "dsl/plan/outcome.hpp"
 #include "sessions/child_process.hpp"
 #include "sessions/report.hpp"
 
@@ -150,21 +152,32 @@ std::string page(const std::string& title, const std::string& body) {
       html_escape(title), kStyle, body);
 }
 
+/// A clinician's words for an outcome and the badge's tone; outcomes without a row (new ones)
+/// read as the meaning kOutcomes gives them, in the "bad" tone.
+struct OutcomeWording {
+  Outcome outcome;
+  std::string_view words, tone;
+};
+constexpr std::array kOutcomeWording{
+    OutcomeWording{Outcome::running, "being recorded", "warn"},
+    OutcomeWording{Outcome::completed, "completed", "ok"},
+    OutcomeWording{Outcome::stopped, "stopped by the therapist", "warn"},
+    OutcomeWording{Outcome::safety_stop, "stopped by the safety supervisor", "bad"},
+    OutcomeWording{Outcome::fault, "stopped by a fault", "bad"},
+    OutcomeWording{Outcome::failed, "failed (dorsa error)", "bad"},
+    OutcomeWording{Outcome::interrupted, "interrupted (cut off)", "bad"},
+    OutcomeWording{Outcome::link_lost, "stopped: the link to the orthosis was lost", "bad"},
+};
+
 std::string outcome_badge(const std::string& outcome, bool alive) {
-  if (alive) return "<span class=\"badge warn\" data-key=\"outcome\">being recorded</span>";
-  std::string words = outcome, tone = "bad";
-  if (outcome == "completed")
-    words = "completed", tone = "ok";
-  else if (outcome == "stopped")
-    words = "stopped by the therapist", tone = "warn";
-  else if (outcome == "safety_stop")
-    words = "stopped by the safety supervisor";
-  else if (outcome == "fault")
-    words = "stopped by a fault";
-  else if (outcome == "failed")
-    words = "failed (dorsa error)";
-  else if (outcome == "interrupted")
-    words = "interrupted (cut off)";
+  std::string words = outcome;
+  std::string_view tone = "bad";
+  if (const std::optional<Outcome> known = alive ? Outcome::running : parse_outcome(outcome)) {
+    for (const OutcomeInfo& info : kOutcomes)
+      if (info.value == *known) words = std::string{info.meaning};
+    for (const OutcomeWording& w : kOutcomeWording)
+      if (w.outcome == *known) words = std::string{w.words}, tone = w.tone;
+  }
   return fmt::format("<span class=\"badge {}\" data-key=\"outcome\">{}</span>", tone,
                      html_escape(words));
 }
@@ -260,12 +273,12 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
   std::vector<double> abandoned;
   double open_hold = std::nan("");  // NaN: no hold open
   for (const ClinicalEvent& e : c.events) {
-    if (e.kind == "force_hold") open_hold = e.t_s;
-    if (e.kind == "force_release" && std::isfinite(open_hold)) {
+    if (e.kind == event_name(EventKind::force_hold)) open_hold = e.t_s;
+    if (e.kind == event_name(EventKind::force_release) && std::isfinite(open_hold)) {
       holds.push_back({open_hold, e.t_s});
       open_hold = std::nan("");
     }
-    if (e.kind.find("abandon") != std::string::npos) abandoned.push_back(e.t_s);
+    if (abandons_movement(e.kind)) abandoned.push_back(e.t_s);
   }
   if (std::isfinite(open_hold) && !s.t_s.empty()) holds.push_back({open_hold, s.t_s.back()});
 
@@ -639,7 +652,7 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
     line += " " + (r.range && r.range->max_force_N ? datum(*r.range->max_force_N) : "?");
     line += " " + (r.rms_error_deg ? datum(*r.rms_error_deg) : "?");
     line += " " + std::to_string(r.force_holds) + " " + std::to_string(r.abandoned) + "\n";
-    (r.outcome == "completed" ? rows_done : rows_other) += line;
+    (r.outcome == outcome_name(Outcome::completed) ? rows_done : rows_other) += line;
     tics +=
         fmt::format("{}{} {}", tics.empty() ? "" : ", ", gp_string(r.start_utc.substr(0, 10)), n);
   }
@@ -701,7 +714,7 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
                        html_escape(r.start_utc), html_escape(r.problem));
       continue;
     }
-    const bool completed = r.outcome == "completed";
+    const bool completed = r.outcome == outcome_name(Outcome::completed);
     b += fmt::format(
         "<tr data-session=\"{}\"><td>{}</td><td>{}</td><td class=\"{}\" "
         "data-key=\"outcome-{}\">{}</td>",

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <optional>
 
+#include "dsl/plan/event_kind.hpp"
 #include "sessions/clinical.hpp"
+#include "sessions/report_keys.hpp"
 #include "sessions/session_paths.hpp"
 #include "sessions/session_reader.hpp"
 
@@ -39,7 +41,7 @@ ProgressEntry progress_entry(const fs::path& folder, const std::string& relative
   e.duration_s = number(metrics, "duration_s");
   e.rms_error_deg = number(metrics, "rms_error_deg");
   e.max_abs_error_deg = number(metrics, "max_abs_error_deg");
-  e.range = parse_range_json(m.value("clinical", json(nullptr)));
+  e.range = parse_range_json(m.value(key::clinical, json(nullptr)));
   if (!e.range) {
     // Recorded before the manifest kept these figures: read them from the telemetry once.
     RangeAccumulator range{session.telemetry().schema()};
@@ -51,9 +53,9 @@ ProgressEntry progress_entry(const fs::path& folder, const std::string& relative
   if (session.read_events(events, bad).ok())
     for (const json& ev : events) {
       const std::string kind = ev.value("kind", std::string{});
-      if (kind == "force_hold") ++e.force_holds;
-      if (kind.find("abandon") != std::string::npos) ++e.abandoned;
-      if (kind.find("stiffness") != std::string::npos && ev.contains("details"))
+      if (kind == event_name(EventKind::force_hold)) ++e.force_holds;
+      if (abandons_movement(kind)) ++e.abandoned;
+      if (identifies_stiffness(kind) && ev.contains("details"))
         e.identified_stiffness = ev["details"];
     }
   const json& summary = m.value("summary", json::object());

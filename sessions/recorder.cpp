@@ -443,7 +443,7 @@ Status SessionRecorder::finish(const SessionEnd& end) {
   finish_manifest(impl.manifest, end.outcome, std::chrono::system_clock::now(), counts,
                   end.summary);
   impl.manifest["metrics"] = compact_metrics_json(impl.metrics.result());
-  impl.manifest["clinical"] = range_json(impl.range.result());
+  impl.manifest[key::clinical] = range_json(impl.range.result());
   impl.manifest["telemetry"]["frames_bytes"] = impl.raw_bytes;
   impl.manifest["telemetry"]["stored_bytes"] = impl.stored_bytes;
   if (!impl.io_error.empty()) impl.manifest["io_error"] = impl.io_error;

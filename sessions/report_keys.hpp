@@ -35,6 +35,24 @@ inline constexpr std::string_view notes = "notes";
 inline constexpr std::string_view interrupted = "interrupted";
 inline constexpr std::string_view event_counts = "event_counts";
 inline constexpr std::string_view end_reason = "end_reason";
+inline constexpr std::string_view patient_name = "patient_name";  ///< the registry's; null if none
+inline constexpr std::string_view clinical = "clinical";          ///< kClinicalKeys
+// The clinical figures (sessions/clinical.hpp), the report's `clinical` object; the range part
+// is also the manifest's `clinical`, which `dorsa progress` reads.
+inline constexpr std::string_view range_of_motion = "range_of_motion";
+inline constexpr std::string_view trunk_recorded = "trunk_recorded";
+inline constexpr std::string_view max_force_N = "max_force_N";
+inline constexpr std::string_view plan_known = "plan_known";
+inline constexpr std::string_view plan_problem = "plan_problem";
+inline constexpr std::string_view movements = "movements";
+inline constexpr std::string_view planned_segments = "planned_segments";
+inline constexpr std::string_view reached_segments = "reached_segments";
+inline constexpr std::string_view force_limit_N = "force_limit_N";
+inline constexpr std::string_view force_holds = "force_holds";
+inline constexpr std::string_view force_hold_s = "force_hold_s";
+inline constexpr std::string_view abandoned_movements = "abandoned_movements";
+inline constexpr std::string_view identified_stiffness = "identified_stiffness";
+inline constexpr std::string_view events = "events";
 // The metrics of the telemetry (sessions/metrics.hpp), merged into the report.
 inline constexpr std::string_view settle_s = "settle_s";
 inline constexpr std::string_view band_deg = "band_deg";
@@ -82,7 +100,21 @@ inline constexpr std::array kReportKeys{
     key::script_sha256,   key::plant,          key::controller,   key::seed,    key::start_utc,
     key::end_utc,         key::outcome,        key::writer_alive, key::ticks,   key::overruns,
     key::dropped_records, key::dropped_events, key::summary,      key::notes,   key::interrupted,
-    key::event_counts,    key::end_reason,
+    key::event_counts,    key::end_reason,     key::patient_name, key::clinical,
+};
+
+/// Keys of the range figures (range_json): the manifest's `clinical`, and part of the report's.
+inline constexpr std::array kRangeKeys{key::range_of_motion, key::trunk_recorded,
+                                       key::max_pad_force_N, key::max_force_N};
+
+/// Keys of the report's `clinical` object (clinical_json); `plan_problem` only when the plan is
+/// not known. Add a new clinical figure here.
+inline constexpr std::array kClinicalKeys{
+    key::range_of_motion,  key::trunk_recorded,       key::max_pad_force_N,
+    key::max_force_N,      key::plan_known,           key::plan_problem,
+    key::movements,        key::planned_segments,     key::reached_segments,
+    key::force_limit_N,    key::force_holds,          key::force_hold_s,
+    key::abandoned_movements, key::identified_stiffness, key::events,
 };
 
 /// Keys of metrics_json(), also in every report; add a new metric here.
@@ -155,6 +187,7 @@ constexpr bool keys_distinct(const std::array<std::string_view, N>& keys) {
   return true;
 }
 static_assert(keys_within(kCompactMetricKeys, kMetricKeys), "compact metrics are metrics");
+static_assert(keys_within(kRangeKeys, kClinicalKeys), "the range figures are clinical figures");
 template <std::size_t N, std::size_t M>
 constexpr bool keys_disjoint(const std::array<std::string_view, N>& a,
                              const std::array<std::string_view, M>& b) {
@@ -163,7 +196,8 @@ constexpr bool keys_disjoint(const std::array<std::string_view, N>& a,
       if (x == y) return false;
   return true;
 }
-static_assert(keys_distinct(kReportKeys) && keys_distinct(kMetricKeys));
+static_assert(keys_distinct(kReportKeys) && keys_distinct(kMetricKeys) &&
+              keys_distinct(kClinicalKeys));
 static_assert(keys_disjoint(kReportKeys, kMetricKeys), "a metric must not hide a report key");
 
 }  // namespace dorsa::sessions

@@ -13,6 +13,7 @@
 #include "sessions/clinical.hpp"
 #include "sessions/metrics.hpp"
 #include "sessions/recorder.hpp"
+#include "sessions/report_keys.hpp"
 
 namespace dorsa::sessions {
 
@@ -120,7 +121,7 @@ Status Session::mark_interrupted() {
   counts["ticks"] = scan.frames == 0 ? 0 : static_cast<std::uint64_t>(last_seq) + 1;
   counts["dropped_records"] = scan.missing_seq;
   manifest["metrics"] = compact_metrics_json(metrics.result());
-  manifest["clinical"] = range_json(range.result());
+  manifest[key::clinical] = range_json(range.result());
 
   // The event log first: if we die between the two writes, the next reader marks again.
   const fs::path events = folder_ / kEventsFile;

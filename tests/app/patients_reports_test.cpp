@@ -354,6 +354,25 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   ASSERT_GE(pdf_bytes.size(), 1000u);
   EXPECT_EQ(pdf_bytes.substr(0, 5), "%PDF-");
   EXPECT_EQ(mode_of(pdf), 0600u);
+  // Read back by poppler as a person's viewer would: A4 pages, the figures in its text, and the
+  // first page rendered to a picture to look at (kept in the build folder).
+  const ProcessResult info = run_process({"pdfinfo", pdf.string()}, dir_);
+  ASSERT_EQ(info.status, 0) << info.err << " (pdfinfo: Debian package poppler-utils)";
+  EXPECT_NE(info.out.find("(A4)"), std::string::npos) << info.out;
+  const ProcessResult words = run_process({"pdftotext", "-layout", pdf.string(), "-"}, dir_);
+  ASSERT_EQ(words.status, 0) << words.err;
+  EXPECT_NE(words.out.find("Ana Example"), std::string::npos) << words.out;
+  EXPECT_NE(words.out.find("Range of motion"), std::string::npos);
+  EXPECT_NE(words.out.find("27.0, 24.0"), std::string::npos);
+  EXPECT_NE(words.out.find("42.5"), std::string::npos);
+  EXPECT_LT(words.out.find("Range of motion"), words.out.find("For the engineer"));
+  const fs::path page_png = fs::path{DORSA_BINARY_DIR} / "report-pdf";
+  const ProcessResult rendered =
+      run_process({"pdftoppm", "-png", "-r", "60", "-f", "1", "-l", "1", pdf.string(),
+                   page_png.string()},
+                  dir_);
+  ASSERT_EQ(rendered.status, 0) << rendered.err;
+  EXPECT_GT(fs::file_size(page_png.string() + "-1.png"), 10000u);
 
   if (find_program("chromium").empty())
     GTEST_SKIP() << "chromium is not installed (Debian package chromium): the page was checked "

@@ -142,6 +142,29 @@ TEST_F(ReportKeys, TheManifestKeepsTheCompactFigures) {
   EXPECT_EQ(manifest["metrics"]["samples"], (*report_)["samples"]);
 }
 
+TEST_F(ReportKeys, TheClinicalFiguresHaveExactlyTheDeclaredKeys) {
+  ASSERT_TRUE(report_ && report_->is_object() && folder_);
+  // The report's `clinical`: every clinical key (the script checks again, so no plan_problem).
+  std::set<std::string> expected, actual;
+  for (std::string_view k : kClinicalKeys)
+    if (k != key::plan_problem) expected.emplace(k);
+  for (const auto& [k, v] : (*report_)["clinical"].items())
+    actual.insert(k);
+  EXPECT_EQ(actual, expected);
+  EXPECT_EQ((*report_)["clinical"]["plan_known"], true);
+  EXPECT_TRUE((*report_)["patient_name"].is_null()) << "no registered patient";
+  // The manifest's `clinical`: the range figures alone, the same as the report's.
+  std::ifstream in(*folder_ / "manifest.json");
+  const json manifest = json::parse(in, nullptr, false);
+  std::set<std::string> range_expected, range_actual;
+  for (std::string_view k : kRangeKeys)
+    range_expected.emplace(k);
+  for (const auto& [k, v] : manifest["clinical"].items())
+    range_actual.insert(k);
+  EXPECT_EQ(range_actual, range_expected);
+  EXPECT_EQ(manifest["clinical"]["range_of_motion"], (*report_)["clinical"]["range_of_motion"]);
+}
+
 TEST_F(ReportKeys, ResultsPyFindsEveryKeyItReads) {
   ASSERT_TRUE(report_ && report_->is_object());
   const ProcessResult r = check(*report_, "report.json");
