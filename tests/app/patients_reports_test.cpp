@@ -296,7 +296,7 @@ TEST_F(PatientsAndReports, AnInvalidEditKeepsTheOldFile) {
   const fs::path bad = editor("bad-editor", "echo 'speed_limit_deg_s = 99' >> \"$1\"");
   ProcessResult r = dorsa({"patient", "edit", "p2"}, {"EDITOR=" + bad.string(), "VISUAL="});
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("speed limit of 99"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("`speed_limit_deg_s` = 99 deg/s is outside"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("is unchanged"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(file), before);
   const fs::path renamed = editor("id-editor", "sed -i 's/^id = .*/id = \"p3\"/' \"$1\"");
@@ -356,10 +356,10 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   EXPECT_EQ(mode_of(pdf), 0600u);
   // Read back by poppler as a person's viewer would: A4 pages, the figures in its text, and the
   // first page rendered to a picture to look at (kept in the build folder).
-  const ProcessResult info = run_process({"pdfinfo", pdf.string()}, dir_);
+  const ProcessResult info = run_process({find_program("pdfinfo"), pdf.string()}, dir_);
   ASSERT_EQ(info.status, 0) << info.err << " (pdfinfo: Debian package poppler-utils)";
   EXPECT_NE(info.out.find("(A4)"), std::string::npos) << info.out;
-  const ProcessResult words = run_process({"pdftotext", "-layout", pdf.string(), "-"}, dir_);
+  const ProcessResult words = run_process({find_program("pdftotext"), "-layout", pdf.string(), "-"}, dir_);
   ASSERT_EQ(words.status, 0) << words.err;
   EXPECT_NE(words.out.find("Ana Example"), std::string::npos) << words.out;
   EXPECT_NE(words.out.find("Range of motion"), std::string::npos);
@@ -368,7 +368,7 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   EXPECT_LT(words.out.find("Range of motion"), words.out.find("For the engineer"));
   const fs::path page_png = fs::path{DORSA_BINARY_DIR} / "report-pdf";
   const ProcessResult rendered =
-      run_process({"pdftoppm", "-png", "-r", "60", "-f", "1", "-l", "1", pdf.string(),
+      run_process({find_program("pdftoppm"), "-png", "-r", "60", "-f", "1", "-l", "1", pdf.string(),
                    page_png.string()},
                   dir_);
   ASSERT_EQ(rendered.status, 0) << rendered.err;
