@@ -3,6 +3,7 @@
 # the set of 23 controllers the loop steps every T.
 add_library(dorsa_engine_control STATIC
   super_twisting_differentiator.cpp
+  chain_kalman_filter.cpp
   twisting_controller.cpp
   joint_controller.cpp
   controller_settings.cpp

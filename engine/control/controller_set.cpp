@@ -11,8 +11,9 @@ namespace {
 template <std::size_t... I>
 std::array<JointController, kJointCount> make_joints(const ControllerSettings& settings,
                                                      const ControllerSet::Motors& motors,
+                                                     const ControllerSet::Sensors& sensors,
                                                      double sample_s, std::index_sequence<I...>) {
-  return {JointController(settings.joints[I], motors[I], sample_s)...};
+  return {JointController(settings.joints[I], motors[I], sample_s, sensors[I])...};
 }
 
 Diagnostic error(const ControllerSettings& settings, std::string message) {
@@ -25,7 +26,7 @@ Diagnostic error(const ControllerSettings& settings, std::string message) {
 }  // namespace
 
 Result<ControllerSet> ControllerSet::create(ControllerSettings settings, const Motors& motors,
-                                            double sample_s) {
+                                            double sample_s, const Sensors& sensors) {
   Diagnostics errors;
   if (!(std::isfinite(sample_s) && sample_s > 0.0))
     errors.push_back(
@@ -54,13 +55,15 @@ Result<ControllerSet> ControllerSet::create(ControllerSettings settings, const M
                                 kJointNames[i], s.derivative_cutoff_Hz, 0.5 / sample_s, sample_s)));
   }
   if (!errors.empty()) return Result<ControllerSet>::failure(std::move(errors));
-  auto joints = make_joints(settings, motors, sample_s, std::make_index_sequence<kJointCount>{});
+  auto joints =
+      make_joints(settings, motors, sensors, sample_s, std::make_index_sequence<kJointCount>{});
   return Result<ControllerSet>::success(
       ControllerSet(std::move(settings), std::move(joints), sample_s));
 }
 
 void ControllerSet::step(ControllerState& state, const ControlInput& in, ControlOutput& out) const {
   std::size_t saturated = 0;
+  JointTerms sums;
   for (std::size_t i = 0; i < kJointCount; ++i) {
     const auto j = static_cast<Eigen::Index>(i);
     const JointInput joint{in.reference_deg[j],
@@ -78,8 +81,14 @@ void ControllerSet::step(ControllerState& state, const ControlInput& in, Control
     out.integral_duty[j] = state.joints[i].integral_duty;
     out.saturated[i] = o.saturated;
     saturated += o.saturated ? 1 : 0;
+    sums.model_duty += std::abs(o.terms.model_duty);
+    sums.linear_duty += std::abs(o.terms.linear_duty);
+    sums.integral_duty += std::abs(o.terms.integral_duty);
+    sums.sliding_duty += std::abs(o.terms.sliding_duty);
+    sums.observer_duty += std::abs(o.terms.observer_duty);
   }
   out.saturated_count = saturated;
+  out.abs_terms = sums;
 }
 
 }  // namespace dorsa::engine

@@ -34,6 +34,9 @@ struct ControlOutput {
   JointVector integral_duty = JointVector::Zero();     ///< the integral's learned load
   std::array<bool, kJointCount> saturated{};           ///< the supply limited the command
   std::size_t saturated_count = 0;
+  /// Σ over the joints of each term's |duty|: the share each part of the law carries
+  /// (docs/control.md, "Term shares").
+  JointTerms abs_terms;
 };
 
 /// Every joint's memory. A default-made state is a reset one: the first step() starts the
@@ -45,12 +48,16 @@ struct ControllerState {
 class ControllerSet {
  public:
   using Motors = std::array<DcMotor, kJointCount>;
+  using Sensors = std::array<SensorChannel, kJointCount>;
 
   /// The variant for these motors at sample time T. Errors (no line: they are not about the
   /// settings file) for a motor the gain scaling cannot use (K_t, K_e, R, gear, supply must be
   /// positive) and for T ≤ 0 or a derivative filter above the Nyquist frequency 1/(2T).
+  /// `sensors` is the measurement chain as catalogued (models/sensors.toml), for the estimator
+  /// that models it; the default is an ideal sensor.
   [[nodiscard]] static Result<ControllerSet> create(ControllerSettings settings,
-                                                    const Motors& motors, double sample_s);
+                                                    const Motors& motors, double sample_s,
+                                                    const Sensors& sensors = {});
 
   /// Back to the starting state: the next step() takes its measurement as the estimates' start.
   static void reset(ControllerState& state) { state = ControllerState{}; }

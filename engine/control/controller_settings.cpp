@@ -23,33 +23,59 @@ struct GainKey {
   std::string_view section;
   double Settings::*member;
   Range range;
+  std::string_view unit;
 };
 
-enum Gain : std::size_t { kR1, kR2, kKp, kKd, kKi, kIntegralLimit, kL, kCutoff, kGainCount };
+enum Gain : std::size_t {
+  kR1,
+  kR2,
+  kKp,
+  kKd,
+  kKi,
+  kIntegralLimit,
+  kL,
+  kCutoff,
+  kKalmanAcceleration,
+  kKalmanDisturbance,
+  kGainCount
+};
 
 constexpr std::array<GainKey, kGainCount> kGains{{
-    {"r1_duty", "feedback", &Settings::r1_duty, Range::below(0.0, 1.0)},
-    {"r2_duty", "feedback", &Settings::r2_duty, Range::below(0.0, 1.0)},
-    {"kp_per_s", "feedback", &Settings::kp_per_s, Range::closed(0.0, 1e4)},
-    {"kd", "feedback", &Settings::kd, Range::closed(0.0, 1e3)},
-    {"ki_per_s2", "feedback", &Settings::ki_per_s2, Range::closed(0.0, 1e6)},
-    {"integral_limit_duty", "feedback", &Settings::integral_limit_duty, Range::closed(0.0, 1.0)},
-    {"L_duty", "differentiator", &Settings::lipschitz_duty, Range::above(0.0, 100.0)},
-    {"cutoff_Hz", "differentiator", &Settings::derivative_cutoff_Hz, Range::above(0.0, 1e4)},
+    {"r1_duty", "feedback", &Settings::r1_duty, Range::below(0.0, 1.0), ""},
+    {"r2_duty", "feedback", &Settings::r2_duty, Range::below(0.0, 1.0), ""},
+    {"kp_per_s", "feedback", &Settings::kp_per_s, Range::closed(0.0, 1e4), "1/s"},
+    {"kd", "feedback", &Settings::kd, Range::closed(0.0, 1e3), ""},
+    {"ki_per_s2", "feedback", &Settings::ki_per_s2, Range::closed(0.0, 1e6), "1/s²"},
+    {"integral_limit_duty", "feedback", &Settings::integral_limit_duty, Range::closed(0.0, 1.0),
+     ""},
+    {"L_duty", "differentiator", &Settings::lipschitz_duty, Range::above(0.0, 100.0), ""},
+    {"cutoff_Hz", "differentiator", &Settings::derivative_cutoff_Hz, Range::above(0.0, 1e4), "Hz"},
+    // The chain filter's tuning (chain_kalman_filter.hpp) sits in a nested struct, which a
+    // pointer to member cannot reach: field() below.
+    {"acceleration_deg_s2", "differentiator", nullptr, Range::above(0.0, 1e7), "deg/s²"},
+    {"disturbance_step_deg_s2", "differentiator", nullptr, Range::above(0.0, 1e7), "deg/s²"},
 }};
+
+/// The gain's field in one joint's settings.
+double& field(Settings& s, std::size_t gain) {
+  if (gain == kKalmanAcceleration) return s.kalman.acceleration_deg_s2;
+  if (gain == kKalmanDisturbance) return s.kalman.disturbance_step_deg_s2;
+  return s.*kGains[gain].member;
+}
 
 constexpr std::array<std::string_view, 2> kGroupNames{"column", "arms"};
 constexpr std::array<std::string_view, kGainCount> kGainNames{
-    kGains[0].key, kGains[1].key, kGains[2].key, kGains[3].key,
-    kGains[4].key, kGains[5].key, kGains[6].key, kGains[7].key};
+    kGains[0].key, kGains[1].key, kGains[2].key, kGains[3].key, kGains[4].key,
+    kGains[5].key, kGains[6].key, kGains[7].key, kGains[8].key, kGains[9].key};
 
 constexpr std::array<settings::Choice<Discretization>, 2> kSchemes{
     {{"explicit", Discretization::explicit_euler}, {"implicit", Discretization::implicit_euler}}};
 constexpr std::array<settings::Choice<ErrorSignal>, 2> kErrorSignals{
     {{"measured", ErrorSignal::measured}, {"estimated", ErrorSignal::estimated}}};
-constexpr std::array<settings::Choice<RateEstimator>, 2> kEstimators{
+constexpr std::array<settings::Choice<RateEstimator>, 3> kEstimators{
     {{"super-twisting", RateEstimator::super_twisting},
-     {"filtered-difference", RateEstimator::filtered_difference}}};
+     {"filtered-difference", RateEstimator::filtered_difference},
+     {"chain-kalman", RateEstimator::chain_kalman}}};
 
 /// Where a value came from: its key's position and the table that set it (" in [groups.arms]"
 /// for an override, "" for the base value).
@@ -82,7 +108,8 @@ class Parser {
   settings::Field gain(Gain g, const toml::table& table, std::string_view where,
                        std::optional<std::pair<double, Where>>& out) {
     double scratch = 0.0;
-    settings::Field field = settings::real(kGains[g].key, scratch, kGains[g].range);
+    settings::Field field =
+        settings::real(kGains[g].key, scratch, kGains[g].range, kGains[g].unit);
     field.set_real = [&out, &table, g,
                       where = std::string(settings::SettingsFile::in(where))](double v) {
       out = std::pair{v, Where{key_region(table, kGains[g].key), where}};
@@ -107,8 +134,10 @@ class Parser {
 void Parser::read_overrides(const toml::table& table, std::string_view where, Overrides& out) {
   settings::Fields fields;
   for (std::size_t g = 0; g < kGainCount; ++g) {
+    const bool kalman_gain = g == kKalmanAcceleration || g == kKalmanDisturbance;
     const bool unused = (g == kL && estimator_ != RateEstimator::super_twisting) ||
-                        (g == kCutoff && estimator_ != RateEstimator::filtered_difference);
+                        (g == kCutoff && estimator_ != RateEstimator::filtered_difference) ||
+                        (kalman_gain && estimator_ != RateEstimator::chain_kalman);
     if (unused)
       fields.push_back(ignored(kGains[g].key, "the differentiator's kind does not use it"));
     else
@@ -162,6 +191,7 @@ Result<ControllerSettings> Parser::run(std::string_view name) {
     for (const auto& c : kEstimators)
       if (c.word == *word) estimator_ = c.value;
   const bool super_twisting = estimator_ == RateEstimator::super_twisting;
+  const bool chain_kalman = estimator_ == RateEstimator::chain_kalman;
 
   Settings base;
   Overrides read{};
@@ -171,7 +201,8 @@ Result<ControllerSettings> Parser::run(std::string_view name) {
       root["differentiator"].as_table() ? *root["differentiator"].as_table() : empty;
   settings::Fields feedback_fields{
       settings::choice("twisting", base.law_scheme, kSchemes).optional(),
-      settings::choice("error", base.error_signal, kErrorSignals).optional()};
+      settings::choice("error", base.error_signal, kErrorSignals).optional(),
+      settings::boolean("disturbance_observer", base.disturbance_observer).optional()};
   for (const Gain g : {kR1, kR2, kKp, kKd, kKi, kIntegralLimit})
     feedback_fields.push_back(gain(g, feedback, "", read[g]));
   settings::Fields differentiator_fields{
@@ -181,12 +212,21 @@ Result<ControllerSettings> Parser::run(std::string_view name) {
         settings::choice("scheme", base.differentiator_scheme, kSchemes));
     differentiator_fields.push_back(settings::boolean("known_input", base.differentiator_feed));
     differentiator_fields.push_back(gain(kL, diff, "", read[kL]));
-    differentiator_fields.push_back(
-        ignored("cutoff_Hz", "only kind = \"filtered-difference\" uses it"));
+    for (const std::string_view unused :
+         {"cutoff_Hz", "acceleration_deg_s2", "disturbance_step_deg_s2"})
+      differentiator_fields.push_back(ignored(unused, "kind = \"super-twisting\" does not use it"));
+  } else if (chain_kalman) {
+    differentiator_fields.push_back(settings::boolean("known_input", base.differentiator_feed));
+    for (const Gain g : {kKalmanAcceleration, kKalmanDisturbance})
+      differentiator_fields.push_back(gain(g, diff, "", read[g]));
+    for (const std::string_view unused : {"scheme", "L_duty", "cutoff_Hz"})
+      differentiator_fields.push_back(ignored(unused, "kind = \"chain-kalman\" does not use it"));
   } else {
     differentiator_fields.push_back(gain(kCutoff, diff, "", read[kCutoff]));
-    for (const std::string_view unused : {"scheme", "known_input", "L_duty"})
-      differentiator_fields.push_back(ignored(unused, "only kind = \"super-twisting\" uses it"));
+    for (const std::string_view unused :
+         {"scheme", "known_input", "L_duty", "acceleration_deg_s2", "disturbance_step_deg_s2"})
+      differentiator_fields.push_back(
+          ignored(unused, "kind = \"filtered-difference\" does not use it"));
   }
 
   std::vector<std::pair<std::string, const toml::table*>> groups, joints;
@@ -226,14 +266,20 @@ Result<ControllerSettings> Parser::run(std::string_view name) {
   std::array<Where, kGainCount> where{};
   for (std::size_t g = 0; g < kGainCount; ++g)
     if (read[g]) {
-      base.*kGains[g].member = read[g]->first;
+      field(base, g) = read[g]->first;
       where[g] = read[g]->second;
     }
-  if (base.error_signal == ErrorSignal::estimated && !super_twisting)
+  if (base.error_signal == ErrorSignal::estimated &&
+      base.rate_estimator == RateEstimator::filtered_difference)
     if (const toml::node* e = root.at_path("feedback.error").node())
       f_.error(*e,
-               "error = \"estimated\" needs the super-twisting differentiator's "
-               "estimate: [differentiator] kind = \"super-twisting\"");
+               "error = \"estimated\" needs an estimator's δ̂_a: [differentiator] kind = "
+               "\"super-twisting\" or \"chain-kalman\"");
+  if (base.disturbance_observer && !(chain_kalman && base.differentiator_feed))
+    if (const toml::node* e = root.at_path("feedback.disturbance_observer").node())
+      f_.error(*e,
+               "disturbance_observer = true needs the chain filter fed the model's prediction: "
+               "[differentiator] kind = \"chain-kalman\", known_input = true");
 
   // Overrides: the groups, then single joints, so that a joint's own value wins.
   out.joints.fill(base);
@@ -242,7 +288,7 @@ Result<ControllerSettings> Parser::run(std::string_view name) {
   const auto apply = [&](std::size_t joint, const Overrides& o) {
     for (std::size_t g = 0; g < kGainCount; ++g)
       if (o[g]) {
-        out.joints[joint].*kGains[g].member = o[g]->first;
+        field(out.joints[joint], g) = o[g]->first;
         joint_where[joint][g] = o[g]->second;
       }
   };

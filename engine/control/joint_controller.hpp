@@ -6,6 +6,7 @@
 // clamped to [−1, 1] (the supply). docs/control.md derives every term.
 #pragma once
 
+#include "engine/control/chain_kalman_filter.hpp"
 #include "engine/control/filtered_difference.hpp"
 #include "engine/control/joint_dynamics.hpp"
 #include "engine/control/super_twisting_differentiator.hpp"
@@ -17,13 +18,15 @@ namespace dorsa::engine {
 enum class RateEstimator : std::uint8_t {
   super_twisting,       ///< the STD of eq. 16 / 29 (ERRATA signs)
   filtered_difference,  ///< backward difference through a low-pass (the PD baseline of Fig. 11)
+  chain_kalman,         ///< Kalman filter modelling the sensor chain (chain_kalman_filter.hpp)
 };
 
 /// Which error the feedback acts on.
 enum class ErrorSignal : std::uint8_t {
   measured,   ///< δ_a from the potentiometer, as eq. 11
-  estimated,  ///< the differentiator's δ̂_a (implicit STD: the measurement pulled onto a
-              ///< consistent trajectory, which keeps single ADC steps out of the sign)
+  estimated,  ///< the estimator's δ̂_a (implicit STD: the measurement pulled onto a
+              ///< consistent trajectory, which keeps single ADC steps out of the sign; the
+              ///< chain's Kalman filter: the joint now, not the sensors' lagging reading)
 };
 
 /// One joint's settings, every group override applied. The gains come in two kinds of units so
@@ -52,14 +55,30 @@ struct JointControlSettings {
   bool differentiator_feed = true;     ///< feed the model's predicted error acceleration
   double lipschitz_duty = 0.003;       ///< L / g_i (l_a = 1.5√L, l_b = 1.1 L)
   double derivative_cutoff_Hz = 10.0;  ///< filtered difference only
+  ChainKalmanTuning kalman;            ///< chain_kalman only
+  /// chain_kalman fed the model's prediction only: cancel its estimate d̂ of what the model
+  /// misses, duty −d̂/g_i (a disturbance observer), so the feedback only covers its error.
+  bool disturbance_observer = false;
+};
+
+/// The duty each part of eq. 11 asked for in one tick (before the supply's clamp): what the
+/// report's term shares are made of.
+struct JointTerms {
+  double model_duty = 0.0;     ///< f_i, h_i, u_f: the nominal model's feedforward
+  double linear_duty = 0.0;    ///< k_p, k_d
+  double integral_duty = 0.0;  ///< k_i
+  double sliding_duty = 0.0;   ///< the twisting terms r1, r2
+  double observer_duty = 0.0;  ///< −d̂/g_i
 };
 
 /// One joint's memory between ticks.
 struct JointControlState {
   SuperTwistingState differentiator;
   FilteredDifferenceState difference;
+  ChainKalmanState kalman;
   double integral_duty = 0.0;  ///< the integral term's duty: the estimate of unmodelled load
   double predicted_error_acceleration_deg_s2 = 0.0;  ///< the feed for the next tick
+  double known_acceleration_deg_s2 = 0.0;            ///< the chain filter's input for the next tick
   bool started = false;  ///< false until the first measurement after a reset
 };
 
@@ -82,6 +101,7 @@ struct JointOutput {
   double error_rate_deg_s = 0.0;  ///< δ̂_b
   double velocity_deg_s = 0.0;    ///< estimated joint speed ẋ* + δ̂_b
   bool saturated = false;         ///< the supply limited the command
+  JointTerms terms;
 };
 
 /// Immutable: the settings, the motor and T. The state is passed in (mjModel / mjData).
@@ -89,7 +109,9 @@ class JointController {
  public:
   /// The motor must be a real one (positive K_t, K_e, R, gear, supply): the gain scaling
   /// divides by its no-load speed and torque; ControllerSet checks this with a diagnostic.
-  JointController(const JointControlSettings& settings, const DcMotor& motor, double sample_s);
+  /// `sensor` is what the chain filter (RateEstimator::chain_kalman) models.
+  JointController(const JointControlSettings& settings, const DcMotor& motor, double sample_s,
+                  const SensorChannel& sensor = {});
 
   /// One tick. The first call after reset() starts the estimates from this measurement.
   JointOutput step(JointControlState& state, const JointInput& input) const;
@@ -107,6 +129,7 @@ class JointController {
   double back_emf_damping_N_m_s_;  ///< and its −∂τ/∂ω
   SuperTwistingDifferentiator differentiator_;
   FilteredDifference difference_;
+  ChainKalmanFilter kalman_;
 };
 
 }  // namespace dorsa::engine

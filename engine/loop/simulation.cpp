@@ -1,6 +1,9 @@
 #include "engine/loop/simulation.hpp"
 
+#include <cmath>
 #include <utility>
+
+#include <fmt/format.h>
 
 #include "engine/control/controller_settings.hpp"
 #include "engine/loop/control_period.hpp"
@@ -15,6 +18,28 @@ Result<T> fail_with(Result<U>& failed) {
 }
 
 }  // namespace
+
+ControllerSet::Sensors sensor_channels(const SensorSettings& s) {
+  ControllerSet::Sensors out{};
+  const DigitalLowPass digital(s.digital_cutoff_Hz, s.sample_period_s);
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    SensorChannel& c = out[j];
+    c.analog_cutoff_Hz = s.analog_cutoff_Hz;
+    c.digital_filter = true;
+    c.digital_b = digital.b;
+    c.digital_a = digital.a;
+    c.step_deg = s.joint_step_deg(j);
+    c.noise_rms_deg = s.pot_noise_lsb * c.step_deg;
+  }
+  return out;
+}
+
+JointVector alternating_offsets(double error_deg) {
+  JointVector out;
+  for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(kJointCount); ++j)
+    out[j] = (j % 2 == 0 ? 1.0 : -1.0) * error_deg;
+  return out;
+}
 
 Simulation::Simulation(Plan plan, SimulationSpec spec, const JointLimits& joint_limits,
                        ReferenceTrajectory references, std::unique_ptr<SimulatedOrthosis> plant,
@@ -40,13 +65,24 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
   // The controllers know the motors as catalogued (models/motors.toml), not the plant's
   // perturbed ones: robustness to that difference is the point (paper §2.3).
   Result<ControllerSet> controllers =
-      ControllerSet::create(std::move(*settings.value), (*plant.value)->motors(), spec.period_s);
+      ControllerSet::create(std::move(*settings.value), (*plant.value)->motors(), spec.period_s,
+                            sensor_channels((*plant.value)->sensor_settings()));
   if (!controllers.ok()) return fail_with<std::unique_ptr<Simulation>>(controllers);
   if (Diagnostics d = check_control_period(**plant.value, *controllers.value); has_errors(d))
     return Out::failure(std::move(d));
   Result<SafetySettings> safety =
       load_safety_settings(spec.models_dir / std::string(kSafetySettingsFile));
   if (!safety.ok()) return fail_with<std::unique_ptr<Simulation>>(safety);
+  if (!(std::isfinite(spec.initial_error_deg) && spec.initial_error_deg >= 0.0 &&
+        spec.initial_error_deg < safety.value->max_tracking_error_deg)) {
+    Diagnostic d;
+    d.path = "--initial-error";
+    d.message = fmt::format(
+        "an initial error of {} deg must be at least 0 and below the supervisor's "
+        "max_tracking_error_deg = {} deg (models/{}): a start further away is a stop by design",
+        spec.initial_error_deg, safety.value->max_tracking_error_deg, kSafetySettingsFile);
+    return Out::failure({std::move(d)});
+  }
   return Out::success(std::unique_ptr<Simulation>(
       new Simulation(plan, spec, map.limits(), std::move(*references.value),
                      std::move(*plant.value), std::move(*controllers.value), *safety.value)));
@@ -54,6 +90,10 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
 
 LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands,
                            const LoopSettings& settings) {
+  if (spec_.initial_error_deg > 0.0 && !displaced_) {
+    plant_->displace_joints(alternating_offsets(spec_.initial_error_deg));
+    displaced_ = true;
+  }
   SafetySupervisor supervisor(safety_, joint_limits_);
   const LoopParts parts{plan_,        references_, *plant_, plant_.get(), plant_->nominal_model(),
                         controllers_, supervisor,  sink,    commands};

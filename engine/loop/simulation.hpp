@@ -25,7 +25,19 @@ struct SimulationSpec {
   std::string controller{kDefaultController};
   PlantOptions plant;                  ///< seed, perturbation, noise, guarding
   double period_s = kControlPeriod_s;  ///< T: the controllers are made for it, the loop ticks at it
+  /// Every joint starts this far from its reference, signs alternating in kJointNames order
+  /// (theta11 +, theta12 −, …): the sliding mode's convergence, which a start on the reference
+  /// never exercises. Must stay below the supervisor's max_tracking_error_deg.
+  double initial_error_deg = 0.0;
 };
+
+/// The offsets of SimulationSpec::initial_error_deg: +e, −e, +e, … in kJointNames order.
+[[nodiscard]] JointVector alternating_offsets(double error_deg);
+
+/// The measurement chain as the controllers' estimators see it, joint by joint: the catalogued
+/// filters, and the ADC's step and noise scaled by each potentiometer's gear (docs/plant.md,
+/// "Sensors").
+[[nodiscard]] ControllerSet::Sensors sensor_channels(const SensorSettings& settings);
 
 class Simulation {
  public:
@@ -58,6 +70,7 @@ class Simulation {
   std::unique_ptr<SimulatedOrthosis> plant_;
   ControllerSet controllers_;
   SafetySettings safety_;
+  bool displaced_ = false;  ///< the initial error is applied once, at the first run
 };
 
 }  // namespace dorsa::engine

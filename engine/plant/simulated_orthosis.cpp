@@ -133,6 +133,29 @@ void SimulatedOrthosis::step() {
   }
 }
 
+void SimulatedOrthosis::displace_joints(const JointVector& offset_deg) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  JointVector angle_deg;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    d->qpos[layout_.joints[j].qpos] += offset_deg[i] * kRadPerDeg;
+    angle_deg[i] = d->qpos[layout_.joints[j].qpos] * kDegPerRad;
+  }
+  mju_zero(d->qvel, m->nv);
+  mj_forward(m, d);
+  PadForces normal{};
+  if (trunk_layout_) {
+    // The straps' forces at the new pose, for the pad sensors' settled readings.
+    apply_pads();
+    mju_zero(d->qfrc_applied, m->nv);
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      normal[p] = pads_[p].normal_N;
+  }
+  sensors_.reset(angle_deg, normal);
+  frame_ = sensors_.sample(time_s());
+}
+
 void SimulatedOrthosis::apply_motors() {
   mjData* d = data_.get();
   for (std::size_t j = 0; j < kJointCount; ++j) {

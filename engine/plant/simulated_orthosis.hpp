@@ -71,6 +71,13 @@ class SimulatedOrthosis final : public SimulatedPlant {
 
   /// The motors as the controllers know them (models/motors.toml, not the perturbed ones).
   [[nodiscard]] const JointMotors& motors() const { return nominal_motors_; }
+  /// Before a run: moves every orthosis joint offset_deg from where it is, at rest, with the
+  /// pads attached where they are (their straps take up the difference) and every sensor
+  /// settled on the new state. `dorsa run --initial-error` starts a therapy this way.
+  void displace_joints(const JointVector& offset_deg);
+
+  /// The sensors as catalogued (models/sensors.toml): what an estimator may model.
+  [[nodiscard]] const SensorSettings& sensor_settings() const { return sensors_.settings(); }
   /// The controllers' nominal model (eq. 11), from models/orthosis.xml.
   [[nodiscard]] NominalOrthosisModel& nominal_model() { return nominal_; }
 

@@ -58,8 +58,10 @@ Diagnostic first_error(const Result<ControllerSettings>& r) {
 
 TEST(ControllerSettings, EveryVariantLoads) {
   const std::vector<std::string> names = controller_names(kModels);
-  EXPECT_EQ(names, (std::vector<std::string>{"linear", "pd", "twisting", "twisting-implicit",
-                                             "twisting-paper", "twisting-paper-implicit"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"linear", "pd", "twisting", "twisting-dob",
+                                             "twisting-dob-implicit", "twisting-implicit",
+                                             "twisting-kalman", "twisting-paper",
+                                             "twisting-paper-implicit"}));
   for (const std::string& name : names) {
     const Result<ControllerSettings> r = load_controller(kModels, name);
     ASSERT_TRUE(r.ok()) << name << ": " << (r.diagnostics.empty() ? "" : r.diagnostics[0].message);
@@ -101,10 +103,68 @@ TEST(ControllerSettings, TheVariantsAreWhatTheirNamesSay) {
   EXPECT_EQ(pd.r1_duty, 0.0);
   EXPECT_GT(pd.kp_per_s, 0.0);
 
+  const JointControlSettings kalman = joint("twisting-kalman");
+  EXPECT_EQ(kalman.rate_estimator, RateEstimator::chain_kalman);
+  EXPECT_FALSE(kalman.differentiator_feed);  // kinematic
+  EXPECT_EQ(kalman.r1_duty, tw.r1_duty);
+  EXPECT_EQ(kalman.ki_per_s2, tw.ki_per_s2);
+
+  for (const char* name : {"twisting-dob", "twisting-dob-implicit"}) {
+    const JointControlSettings dob = joint(name);
+    EXPECT_EQ(dob.rate_estimator, RateEstimator::chain_kalman) << name;
+    EXPECT_TRUE(dob.differentiator_feed && dob.disturbance_observer) << name;
+    EXPECT_EQ(dob.ki_per_s2, 0.0) << name;  // the observer, not an integral, learns the load
+    EXPECT_EQ(dob.error_signal, ErrorSignal::estimated) << name;
+    EXPECT_GT(dob.r1_duty, tw.r1_duty) << name;
+  }
+  EXPECT_EQ(joint("twisting-dob-implicit").law_scheme, Discretization::implicit_euler);
+
   const JointControlSettings linear = joint("linear");  // eq. 23 on the STD
   EXPECT_EQ(linear.rate_estimator, RateEstimator::super_twisting);
   EXPECT_EQ(linear.r1_duty, 0.0);
   EXPECT_GT(linear.kd, 0.0);
+}
+
+TEST(ControllerSettings, TheChainKalmanFilterAndTheDisturbanceObserver) {
+  const std::string kalman = replace(kValid, R"(kind = "super-twisting"
+scheme = "explicit"
+known_input = true
+L_duty = 0.003)",
+                                     R"(kind = "chain-kalman"
+known_input = true
+acceleration_deg_s2 = 3.0
+disturbance_step_deg_s2 = 30.0)");
+  const Result<ControllerSettings> ok = parse(replace(
+      kalman, "error = \"measured\"", "error = \"estimated\"\ndisturbance_observer = true"));
+  ASSERT_TRUE(ok.ok()) << first_error(ok).message;
+  EXPECT_TRUE(ok.diagnostics.empty());
+  EXPECT_EQ(ok.value->joints[0].rate_estimator, RateEstimator::chain_kalman);
+  EXPECT_EQ(ok.value->joints[0].kalman.acceleration_deg_s2, 3.0);
+  EXPECT_EQ(ok.value->joints[0].kalman.disturbance_step_deg_s2, 30.0);
+  EXPECT_TRUE(ok.value->joints[0].disturbance_observer);
+
+  // The observer needs the filter fed the model's prediction.
+  const Diagnostic pure = first_error(
+      parse(replace(replace(kalman, "known_input = true", "known_input = false"),
+                    "error = \"measured\"", "error = \"measured\"\ndisturbance_observer = true")));
+  EXPECT_NE(pure.message.find("known_input = true"), std::string::npos) << pure.message;
+  EXPECT_EQ(pure.line, 4u);
+  // On the super-twisting differentiator too.
+  const Diagnostic std_dob = first_error(parse(replace(
+      kValid, "error = \"measured\"", "error = \"measured\"\ndisturbance_observer = true")));
+  EXPECT_NE(std_dob.message.find("chain-kalman"), std::string::npos) << std_dob.message;
+  // Its tuning is required, positive, and overridable per group.
+  const Diagnostic missing = first_error(parse(replace(kalman, "acceleration_deg_s2 = 3.0\n", "")));
+  EXPECT_NE(missing.message.find("missing `acceleration_deg_s2`"), std::string::npos)
+      << missing.message;
+  const Diagnostic zero = first_error(
+      parse(replace(kalman, "disturbance_step_deg_s2 = 30.0", "disturbance_step_deg_s2 = 0")));
+  EXPECT_NE(zero.message.find("outside"), std::string::npos) << zero.message;
+  const Result<ControllerSettings> group =
+      parse(kalman + "[groups.arms]\ndisturbance_step_deg_s2 = 5.0\n");
+  ASSERT_TRUE(group.ok());
+  EXPECT_EQ(group.value->joints[column_joint_index(1)].kalman.disturbance_step_deg_s2, 30.0);
+  EXPECT_EQ(group.value->joints[0].kalman.disturbance_step_deg_s2, 5.0);  // theta11, an arm
 }
 
 TEST(ControllerSettings, ValidTextParsesWithoutDiagnostics) {

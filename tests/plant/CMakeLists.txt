@@ -6,3 +6,4 @@ dorsa_add_test(plant_body_test SOURCES body_test.cpp LIBS dorsa_engine_plant fmt
 dorsa_add_test(plant_kinematic_map_test SOURCES kinematic_map_test.cpp LIBS dorsa_engine_plant dorsa_engine_tools)
 dorsa_add_test(plant_closed_loop_test SOURCES closed_loop_test.cpp LIBS dorsa_engine_plant)
 dorsa_add_test(plant_nominal_model_test SOURCES nominal_model_test.cpp LIBS dorsa_engine_plant)
+dorsa_add_test(plant_chain_estimator_test SOURCES chain_estimator_test.cpp LIBS dorsa_engine_loop)
