@@ -120,6 +120,7 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
                                    : engine::PlantOptions{};
   spec.plant.seed = options.seed;
   spec.plant.guarding = !options.no_guarding;
+  spec.initial_error_deg = options.initial_error_deg;
   Result<std::unique_ptr<engine::Simulation>> simulation =
       engine::Simulation::prepare(script.value->plan, *run->map_, spec);
   dsl::render(err, simulation.diagnostics, run->script_text_);

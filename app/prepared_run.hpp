@@ -31,11 +31,12 @@ struct RunOptions {
   std::string sessions_root;  ///< empty: the default (sessions/session_paths.hpp)
   std::uint64_t seed = 1;
   bool realtime = false;
-  bool unperturbed = false;     ///< the plant exactly as the nominal model (engineers' option)
-  bool no_guarding = false;     ///< volunteers never guard (engineers' option)
-  bool full_report = false;     ///< print the whole report (demo), not a summary
-  std::string device;           ///< --device: the serial port of the orthosis's master
-  std::uint32_t baud = 115200;  ///< --baud
+  bool unperturbed = false;        ///< the plant exactly as the nominal model (engineers' option)
+  bool no_guarding = false;        ///< volunteers never guard (engineers' option)
+  double initial_error_deg = 0.0;  ///< --initial-error: every joint starts this far off
+  bool full_report = false;        ///< print the whole report (demo), not a summary
+  std::string device;              ///< --device: the serial port of the orthosis's master
+  std::uint32_t baud = 115200;     ///< --baud
 };
 
 class PreparedRun {

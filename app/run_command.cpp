@@ -48,6 +48,11 @@ Command add_run_command(CLI::App& parent, const Context& context) {
                 "friction and motor spread)");
   cli->add_flag("--no-guarding", options->no_guarding,
                 "Volunteers do not guard (no episodes of higher resistance)");
+  cli->add_option("--initial-error", options->initial_error_deg,
+                  "Start every joint DEG away from its reference, signs alternating in joint "
+                  "order (theta11 +, theta12 -, ...), pads attached: the controllers' convergence "
+                  "(default 0; below the supervisor's max_tracking_error_deg)")
+      ->option_text("DEG");
   cli->footer(
       "The session folder (PATIENT/DATE-TIME-SCRIPT under the sessions folder) is the last line "
       "printed; `dorsa report` summarises it. SIGINT or SIGTERM stops the therapy along its "

@@ -81,9 +81,13 @@ int run_simulated_session(const RunOptions& options, const Context& context) {
 
   out << fmt::format(
       "{}: {} segments, {:.1f} s, on the simulated orthosis with the {} body; controller {}, "
-      "seed {}, {}\n",
+      "seed {}, {}{}\n",
       plan.name, plan.segments.size(), plan.duration_s(), options.body, options.controller,
-      options.seed, options.realtime ? "real time" : "as fast as it runs");
+      options.seed, options.realtime ? "real time" : "as fast as it runs",
+      options.initial_error_deg > 0.0
+          ? fmt::format("; every joint starts {:g} deg off its reference",
+                        options.initial_error_deg)
+          : std::string{});
   out.flush();
 
   const engine::LoopResult result = run->run(commands, nullptr);

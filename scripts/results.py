@@ -24,8 +24,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 
-CONTROLLERS = ["twisting", "twisting-implicit", "twisting-paper", "twisting-paper-implicit",
-               "pd", "linear"]
+CONTROLLERS = ["twisting", "twisting-implicit", "twisting-kalman", "twisting-dob",
+               "twisting-dob-implicit", "twisting-paper", "twisting-paper-implicit", "pd", "linear"]
 BODIES = ["none", "soft", "medium", "firm", "volunteer1", "volunteer2"]
 THERAPIES = ["examples/torso-rotation.dorsa", "examples/flexion-program.dorsa"]
 SEEDS = [1, 2]
@@ -41,6 +41,13 @@ PAPER_NORM_AMPLITUDE_DEG = 0.2  # Fig. 13
 PAPER_VELOCITY_ERROR_DEG_S = 1.0  # Fig. 9, "after 4 s"
 PAPER_CONVERGENCE_S = 20.0  # §3.2, the device
 PAPER_MSE_DEG = 0.4  # Fig. 20
+# Issue 9's targets: the velocity estimate, the settled error on the truth, PD's ratio, the
+# implicit pair where the sliding mode does the work.
+TARGET_VELOCITY_RMS_DEG_S = 0.5
+TARGET_TRUE_MAX_ERROR_DEG = 0.25
+PD_WORSE_RATIO = 2.0
+SLIDING_PAIR = ("twisting-dob-implicit", "twisting-dob")
+TERMS = ["model", "linear", "integral", "sliding", "observer"]  # dsl/plan/control_term.hpp kControlTerms
 
 # An outcome's rank when the worst over seeds is taken.
 OUTCOME_RANK = {"completed": 0, "stopped": 1, "interrupted": 2, "safety_stop": 3, "fault": 4,
@@ -175,6 +182,9 @@ def figures(report):
         "pauses": report.get("pauses"),
         "paused_s": report.get("paused_s"),
         "force_holds": (report.get("event_counts") or {}).get("force_hold", 0),
+        "true_max": report.get("true_max_abs_error_deg"),
+        "true_rms": report.get("true_rms_error_deg"),
+        **{f"share_{t}": (report.get("term_shares") or {}).get(t) for t in TERMS},
     }
 
 
@@ -258,7 +268,8 @@ MAIN_COLUMNS = [
     "in band (%)", "vel-est RMS (deg/s)", "vel-est max (deg/s)", "hold p-p meas (deg)",
     "hold norm amp meas (deg)", "hold p-p true (deg)", "hold norm amp true (deg)",
     "pad max meas / true (N)", "trunk vs plan max (deg)", "err norm max (deg)",
-    "eq. 31 max (deg² + (deg/s)²)"]
+    "eq. 31 max (deg² + (deg/s)²)", "true max / RMS err (deg)",
+    "term shares model / linear / integral / sliding / observer (%)"]
 
 
 def main_row(cell, controller, body):
@@ -276,7 +287,10 @@ def main_row(cell, controller, body):
         fmt(cell.fig("hold_true_pp"), 3), fmt(cell.fig("hold_true_norm"), 3),
         f"{fmt(cell.fig('pad'), 1)} / {fmt(cell.fig('pad_true'), 1)}",
         "—" if body == "none" else fmt(cell.fig("trunk"), 2),
-        fmt(cell.fig("error_norm"), 3), fmt_g(cell.fig("eq31"))])
+        fmt(cell.fig("error_norm"), 3), fmt_g(cell.fig("eq31")),
+        f"{fmt(cell.fig('true_max'), 3)} / {fmt(cell.fig('true_rms'), 3)}",
+        " / ".join(fmt(None if cell.fig(f"share_{t}") is None else 100 * cell.fig(f"share_{t}"), 0)
+                   for t in TERMS)])
 
 
 GUARD_COLUMNS = [
@@ -732,6 +746,7 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
                    f"(paper: < {PAPER_VELOCITY_ERROR_DEG_S:.0f}), hold dither true {tpp_text}° / "
                    f"measured {pp_text}° (paper: < {PAPER_DITHER_DEG}°), norm amplitude true "
                    f"{tna_text}° (paper: < {PAPER_NORM_AMPLITUDE_DEG}°).")
+    summary.extend(issue9_checks(cells, therapies, bodies, controllers, default))
     out[summary_at:summary_at] = (["## Summary\n", "Computed from the tables below (details in "
                                    "[The targets, checked](#the-targets-checked)):\n"]
                                   + summary + [""])
@@ -739,6 +754,76 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
                "velocity and chattering figures from its simulation (§3.1); ours are all from the "
                "simulated orthosis with the bodies above.\n")
     return "\n".join(out)
+
+
+def issue9_checks(cells, therapies, bodies, controllers, default):
+    """Issue 9's targets, one summary line each, computed from the cells run."""
+    lines = []
+
+    def cells_of(controller):
+        return [(t, b, cells[(t, controller, b, False)]) for t, _ in therapies for b in bodies
+                if (t, controller, b, False) in cells]
+
+    # The velocity estimate of every estimator run: the worst RMS over therapies and bodies.
+    parts = []
+    for c in controllers:
+        rms = [cell.fig("vel_rms") for _, _, cell in cells_of(c)]
+        mx = [cell.fig("vel_max") for _, _, cell in cells_of(c)]
+        if any(v is not None for v in rms):
+            parts.append(f"`{c}` {fmt(max_or_none(rms), 2)} (max {fmt(max_or_none(mx), 1)})")
+    best = min((max_or_none([cell.fig("vel_rms") for _, _, cell in cells_of(c)]) or 1e9, c)
+               for c in controllers if cells_of(c))
+    lines.append(f"5. Velocity estimate ≤ {TARGET_VELOCITY_RMS_DEG_S} deg/s RMS on every body — "
+                 f"{verdict(best[0] <= TARGET_VELOCITY_RMS_DEG_S)} (best: `{best[1]}`); worst RMS "
+                 f"per controller: " + ", ".join(parts) + ".")
+
+    # The default's settled error on the truth, and PD at least twice as bad in max and RMS.
+    true_max = [cell.fig("true_max") for _, _, cell in cells_of(default)]
+    misses = [f"{Path(t).stem}/{b} {fmt(cell.fig('true_max'), 3)}°"
+              for t, b, cell in cells_of(default)
+              if cell.fig("true_max") is None or cell.fig("true_max") > TARGET_TRUE_MAX_ERROR_DEG]
+    lines.append(f"6. Default `{default}` ≤ {TARGET_TRUE_MAX_ERROR_DEG}° true max settled error — "
+                 f"{verdict(bool(true_max) and not misses)}: worst {fmt(max_or_none(true_max), 3)}°"
+                 + (f"; over on {', '.join(misses)}" if misses else "") + ".")
+    pd_misses, ratios_seen = [], []
+    for t, b, cell in cells_of(default):
+        pd = cells.get((t, "pd", b, False))
+        if pd is None:
+            continue
+        for name in ("true_max", "true_rms"):
+            a, p = cell.fig(name), pd.fig(name)
+            if a and p:
+                ratios_seen.append(p / a)
+                if p / a < PD_WORSE_RATIO:
+                    pd_misses.append(f"{Path(t).stem}/{b} {name} ×{p / a:.2f}")
+    if ratios_seen:
+        lines.append(f"7. PD ≥ {PD_WORSE_RATIO:g}× worse than `{default}` (true max and RMS) on "
+                     f"every cell — {verdict(not pd_misses)}: PD / default "
+                     f"{min(ratios_seen):.2f}–{max(ratios_seen):.2f}"
+                     + (f"; short on {len(pd_misses)} of {len(ratios_seen)}" if pd_misses else "")
+                     + ".")
+
+    # The implicit form where the sliding mode does the work: ≤ ½ the explicit true hold dither.
+    imp, exp = SLIDING_PAIR
+    pair = [(cells[(t, imp, b, False)].fig("hold_true_pp"), cells[(t, exp, b, False)].fig(
+        "hold_true_pp")) for t, _ in therapies for b in bodies
+        if (t, imp, b, False) in cells and (t, exp, b, False) in cells]
+    pair = [i / e for i, e in pair if i is not None and e]
+    if pair:
+        lines.append(f"8. `{imp}` ≤ ½ `{exp}`'s true hold peak-to-peak — "
+                     f"{verdict(max(pair) <= IMPLICIT_CHATTER_RATIO)}: ratio "
+                     f"{min(pair):.2f}–{max(pair):.2f}.")
+    # What carries the command: the sliding terms' share per controller.
+    shares = []
+    for c in controllers:
+        values = [cell.fig("share_sliding") for _, _, cell in cells_of(c)]
+        values = [v for v in values if v is not None]
+        if values:
+            shares.append(f"`{c}` {100 * min(values):.0f}–{100 * max(values):.0f} %")
+    if shares:
+        lines.append("9. Share of the command carried by the sliding-mode terms (settled, mean "
+                     "|duty|): " + ", ".join(shares) + ".")
+    return lines
 
 
 # -------------------------------------------------------------------------------------- main

@@ -68,6 +68,8 @@ std::string standard_column_name(StandardColumn group, std::size_t element) {
       return fmt::format("{}{}{}", c.prefix, element + 1, c.suffix);
     case ColumnSpan::axis:
       return fmt::format("{}{}{}", c.prefix, axis_name(kTrunkAxes[element]), c.suffix);
+    case ColumnSpan::term:
+      return fmt::format("{}{}{}", c.prefix, kControlTerms[element].name, c.suffix);
   }
   return {};
 }
@@ -119,6 +121,8 @@ std::span<StandardColumnIds::Id> StandardColumnIds::of(StandardColumn group) {
       return pad_N;
     case StandardColumn::plan_deg:
       return plan_deg;
+    case StandardColumn::term_duty:
+      return term_duty;
     case StandardColumn::true_deg:
       return true_deg;
     case StandardColumn::true_vel_deg_s:

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dsl/plan/control_term.hpp"
 #include "dsl/plan/joints.hpp"
 #include "dsl/plan/loop_mode.hpp"
 #include "dsl/plan/named_enum.hpp"
@@ -134,18 +135,20 @@ enum class StandardColumn : std::uint8_t {
   duty,
   pad_N,
   plan_deg,
+  term_duty,
   true_deg,
   true_vel_deg_s,
   true_pad_N,
   trunk_deg,
 };
-enum class ColumnSpan : std::uint8_t { one, joint, pad, axis };
+enum class ColumnSpan : std::uint8_t { one, joint, pad, axis, term };
 
 struct StandardColumnInfo {
   StandardColumn value;
   std::string_view name;  ///< the group: "ref_deg"
   /// A column is named prefix + element + suffix, the element being a joint ("alpha3"), a pad's
-  /// number from 1 ("3") or an axis ("side_flexion"); `one` has only the prefix.
+  /// number from 1 ("3"), an axis ("side_flexion") or a part of the control law ("sliding",
+  /// kControlTerms); `one` has only the prefix.
   std::string_view prefix, suffix;
   ColumnSpan span;
   ColumnType type;
@@ -181,6 +184,9 @@ inline constexpr std::array kStandardColumns{
                        ColumnType::f32, "N", false},
     StandardColumnInfo{StandardColumn::plan_deg, "plan_deg", "plan_", "_deg", ColumnSpan::axis,
                        ColumnType::f32, "deg", false},
+    // Σ_j |duty| of one part of the law (docs/control.md, "Term shares").
+    StandardColumnInfo{StandardColumn::term_duty, "term_duty", "term_", "_duty", ColumnSpan::term,
+                       ColumnType::f32, "", false},
     StandardColumnInfo{StandardColumn::true_deg, "true_deg", "true_", "_deg", ColumnSpan::joint,
                        ColumnType::f32, "deg", true},
     StandardColumnInfo{StandardColumn::true_vel_deg_s, "true_vel_deg_s", "true_vel_", "_deg_s",
@@ -202,6 +208,8 @@ constexpr std::size_t span_size(ColumnSpan span) {
       return kPadCount;
     case ColumnSpan::axis:
       return kTrunkAxisCount;
+    case ColumnSpan::term:
+      return kControlTermCount;
   }
   return 0;
 }
@@ -226,6 +234,7 @@ struct StandardColumnIds {
   PerJoint true_deg, true_vel_deg_s;
   PerPad true_pad_N;
   PerAxis trunk_deg;
+  std::array<Id, kControlTermCount> term_duty;  ///< kControlTerms order
 
   /// The ids of one group, span_size(its span) of them.
   std::span<Id> of(StandardColumn group);

@@ -157,6 +157,20 @@ void MetricsAccumulator::add(const std::byte* r) {
       estimate_error_[j].add(e, t);
       all_estimate_error_.add(e, t);
     }
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      if (!truth_tracked_[j]) continue;
+      const double e = value(s, r, ids_.true_deg[j]) - value(s, r, ids_.ref_deg[j]);
+      if (!std::isfinite(e)) continue;
+      if (all_true_error_.n == 0 || std::abs(e) > all_true_error_.max_abs) true_error_joint_ = j;
+      all_true_error_.add(e, t);
+    }
+    for (std::size_t k = 0; k < term_sums_.size(); ++k) {
+      if (!ids_.term_duty[k]) continue;
+      const double d = value(s, r, ids_.term_duty[k]);
+      if (!std::isfinite(d)) continue;
+      term_sums_[k] += std::abs(d);
+      any_term_ = true;
+    }
   }
 
   // Eq. 31.
@@ -282,6 +296,19 @@ Metrics MetricsAccumulator::result() const {
   m.max_abs_velocity_error_deg_s = all_velocity_error_.max();
   m.velocity_estimate_rms_deg_s = all_estimate_error_.rms();
   m.velocity_estimate_max_deg_s = all_estimate_error_.max();
+  m.true_rms_error_deg = all_true_error_.rms();
+  m.true_max_abs_error_deg = all_true_error_.max();
+  if (all_true_error_.n > 0)
+    m.true_max_abs_error_joint = std::string{kJointNames[true_error_joint_]};
+  double term_total = 0.0;
+  for (const double v : term_sums_)
+    term_total += v;
+  if (any_term_ && term_total > 0.0) {
+    PerControlTerm shares{};
+    for (std::size_t k = 0; k < shares.size(); ++k)
+      shares[k] = term_sums_[k] / term_total;
+    m.term_shares = shares;
+  }
   if (settled_judged_ > 0)
     m.band_share_settled =
         static_cast<double>(settled_in_band_) / static_cast<double>(settled_judged_);
@@ -381,6 +408,12 @@ json metrics_json(const Metrics& m) {
     trunk.push_back({{"axis", a.axis},
                      {"rms_deg", optional_json(a.rms_deg)},
                      {"max_abs_deg", optional_json(a.max_abs_deg)}});
+  json term_shares = nullptr;
+  if (m.term_shares) {
+    term_shares = json::object();
+    for (const ControlTermInfo& t : kControlTerms)
+      term_shares[std::string(t.name)] = (*m.term_shares)[static_cast<std::size_t>(t.value)];
+  }
   return json{
       {key::settle_s, m.options.settle_s},
       {key::band_deg, m.options.band_deg},
@@ -408,6 +441,11 @@ json metrics_json(const Metrics& m) {
       {key::error_norm_max_settled_deg, optional_json(m.error_norm_max_settled_deg)},
       {key::velocity_estimate_rms_deg_s, optional_json(m.velocity_estimate_rms_deg_s)},
       {key::velocity_estimate_max_deg_s, optional_json(m.velocity_estimate_max_deg_s)},
+      {key::true_rms_error_deg, optional_json(m.true_rms_error_deg)},
+      {key::true_max_abs_error_deg, optional_json(m.true_max_abs_error_deg)},
+      {key::true_max_abs_error_joint,
+       m.true_max_abs_error_joint ? json(*m.true_max_abs_error_joint) : json(nullptr)},
+      {key::term_shares, term_shares},
       {key::joints, joints},
       {key::max_pad_force_N, pads},
       {key::max_true_pad_force_N, any_true_pad ? true_pads : json(nullptr)},

@@ -98,6 +98,15 @@ struct Metrics {
   /// vel_est − true_vel over joints and settled records (simulation only).
   std::optional<double> velocity_estimate_rms_deg_s, velocity_estimate_max_deg_s;
 
+  /// The true error true_j − ref_j over joints and settled records (simulation only): what the
+  /// joints really do, free of the sensors' lag and steps.
+  std::optional<double> true_rms_error_deg, true_max_abs_error_deg;
+  std::optional<std::string> true_max_abs_error_joint;
+
+  /// The share of the command each part of the law carried over the settled window: Σ of each
+  /// term_<name>_duty over Σ of all of them (kControlTerms order; null without those columns).
+  std::optional<PerControlTerm> term_shares;
+
   std::vector<JointMetrics> joints;  ///< kJointNames order, joints without columns left out
 
   std::array<std::optional<double>, kPadCount> max_pad_force_N;       ///< max |F|, whole session
@@ -169,7 +178,10 @@ class MetricsAccumulator {
 
   Metrics m_;
   std::array<Stat, kJointCount> error_, velocity_error_, estimate_error_;
-  Stat all_error_, all_velocity_error_, all_estimate_error_;
+  Stat all_error_, all_velocity_error_, all_estimate_error_, all_true_error_;
+  std::size_t true_error_joint_ = 0;
+  PerControlTerm term_sums_{};
+  bool any_term_ = false;
   std::array<Stat, kTrunkAxisCount> trunk_;
   std::optional<double> band_start_s_;
   std::uint64_t settled_judged_ = 0, settled_in_band_ = 0;  ///< for band_share_settled

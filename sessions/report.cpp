@@ -157,6 +157,17 @@ std::string report_text(const Session& session, const Metrics& x) {
     line(fmt::format("  velocity estimate vs truth: RMS {}, max {}",
                      num(x.velocity_estimate_rms_deg_s, 3, "deg/s"),
                      num(x.velocity_estimate_max_deg_s, 3, "deg/s")));
+  if (x.true_max_abs_error_deg)
+    line(fmt::format("  true error (truth - reference): RMS {}, max {} ({})",
+                     num(x.true_rms_error_deg, 3, "deg"), num(x.true_max_abs_error_deg, 3, "deg"),
+                     x.true_max_abs_error_joint.value_or("?")));
+  if (x.term_shares) {
+    std::string shares;
+    for (const ControlTermInfo& t : kControlTerms)
+      shares += fmt::format("{}{} {:.1f} %", shares.empty() ? "" : ", ", t.name,
+                            100.0 * (*x.term_shares)[static_cast<std::size_t>(t.value)]);
+    line(fmt::format("  share of the command (mean |duty|, settled): {}", shares));
+  }
   line("");
   line(
       "  joint       RMS deg   max deg   RMS vel deg/s  max est-true deg/s  hold p-p deg  "

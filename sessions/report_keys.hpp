@@ -79,6 +79,10 @@ inline constexpr std::string_view band_share_settled = "band_share_settled";
 inline constexpr std::string_view error_norm_max_settled_deg = "error_norm_max_settled_deg";
 inline constexpr std::string_view velocity_estimate_rms_deg_s = "velocity_estimate_rms_deg_s";
 inline constexpr std::string_view velocity_estimate_max_deg_s = "velocity_estimate_max_deg_s";
+inline constexpr std::string_view true_rms_error_deg = "true_rms_error_deg";
+inline constexpr std::string_view true_max_abs_error_deg = "true_max_abs_error_deg";
+inline constexpr std::string_view true_max_abs_error_joint = "true_max_abs_error_joint";
+inline constexpr std::string_view term_shares = "term_shares";
 inline constexpr std::string_view joints = "joints";
 inline constexpr std::string_view max_pad_force_N = "max_pad_force_N";
 inline constexpr std::string_view max_true_pad_force_N = "max_true_pad_force_N";
@@ -144,6 +148,10 @@ inline constexpr std::array kMetricKeys{
     key::error_norm_max_settled_deg,
     key::velocity_estimate_rms_deg_s,
     key::velocity_estimate_max_deg_s,
+    key::true_rms_error_deg,
+    key::true_max_abs_error_deg,
+    key::true_max_abs_error_joint,
+    key::term_shares,
     key::joints,
     key::max_pad_force_N,
     key::max_true_pad_force_N,

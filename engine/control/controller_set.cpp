@@ -63,7 +63,7 @@ Result<ControllerSet> ControllerSet::create(ControllerSettings settings, const M
 
 void ControllerSet::step(ControllerState& state, const ControlInput& in, ControlOutput& out) const {
   std::size_t saturated = 0;
-  JointTerms sums;
+  PerControlTerm sums{};
   for (std::size_t i = 0; i < kJointCount; ++i) {
     const auto j = static_cast<Eigen::Index>(i);
     const JointInput joint{in.reference_deg[j],
@@ -81,14 +81,12 @@ void ControllerSet::step(ControllerState& state, const ControlInput& in, Control
     out.integral_duty[j] = state.joints[i].integral_duty;
     out.saturated[i] = o.saturated;
     saturated += o.saturated ? 1 : 0;
-    sums.model_duty += std::abs(o.terms.model_duty);
-    sums.linear_duty += std::abs(o.terms.linear_duty);
-    sums.integral_duty += std::abs(o.terms.integral_duty);
-    sums.sliding_duty += std::abs(o.terms.sliding_duty);
-    sums.observer_duty += std::abs(o.terms.observer_duty);
+    const PerControlTerm terms = o.terms.by_term();
+    for (std::size_t k = 0; k < kControlTermCount; ++k)
+      sums[k] += std::abs(terms[k]);
   }
   out.saturated_count = saturated;
-  out.abs_terms = sums;
+  out.abs_term_duty = sums;
 }
 
 }  // namespace dorsa::engine

@@ -34,9 +34,9 @@ struct ControlOutput {
   JointVector integral_duty = JointVector::Zero();     ///< the integral's learned load
   std::array<bool, kJointCount> saturated{};           ///< the supply limited the command
   std::size_t saturated_count = 0;
-  /// Σ over the joints of each term's |duty|: the share each part of the law carries
-  /// (docs/control.md, "Term shares").
-  JointTerms abs_terms;
+  /// Σ over the joints of each term's |duty|, kControlTerms order: the share each part of the
+  /// law carries (docs/control.md, "Term shares").
+  PerControlTerm abs_term_duty{};
 };
 
 /// Every joint's memory. A default-made state is a reset one: the first step() starts the

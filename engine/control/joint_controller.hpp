@@ -6,6 +6,7 @@
 // clamped to [−1, 1] (the supply). docs/control.md derives every term.
 #pragma once
 
+#include "dsl/plan/control_term.hpp"
 #include "engine/control/chain_kalman_filter.hpp"
 #include "engine/control/filtered_difference.hpp"
 #include "engine/control/joint_dynamics.hpp"
@@ -69,6 +70,17 @@ struct JointTerms {
   double integral_duty = 0.0;  ///< k_i
   double sliding_duty = 0.0;   ///< the twisting terms r1, r2
   double observer_duty = 0.0;  ///< −d̂/g_i
+
+  /// The same in kControlTerms order (dsl/plan/control_term.hpp), as the telemetry records it.
+  [[nodiscard]] PerControlTerm by_term() const {
+    PerControlTerm t{};
+    t[static_cast<std::size_t>(ControlTerm::model)] = model_duty;
+    t[static_cast<std::size_t>(ControlTerm::linear)] = linear_duty;
+    t[static_cast<std::size_t>(ControlTerm::integral)] = integral_duty;
+    t[static_cast<std::size_t>(ControlTerm::sliding)] = sliding_duty;
+    t[static_cast<std::size_t>(ControlTerm::observer)] = observer_duty;
+    return t;
+  }
 };
 
 /// One joint's memory between ticks.

@@ -2,11 +2,13 @@
 // connects a sink to the session recorder (sessions/), tests to memory.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string_view>
 
 #include "dsl/plan/event_kind.hpp"
 #include "dsl/plan/joints.hpp"
+#include "dsl/plan/control_term.hpp"
 #include "dsl/plan/loop_mode.hpp"
 #include "dsl/plan/pads.hpp"
 #include "dsl/plan/posture.hpp"
@@ -31,6 +33,8 @@ struct TickTelemetry {
   JointVector measured_deg = JointVector::Zero();
   JointVector velocity_estimate_deg_s = JointVector::Zero();
   JointVector duty = JointVector::Zero();
+  /// Σ_j |duty| of each part of the law, kControlTerms order (dsl/plan/control_term.hpp).
+  PerControlTerm term_duty{};
   PadForces pad_force_N{};
   TrunkPosture planned;
   bool has_truth = false;  ///< simulation: `truth` is the plant's real state

@@ -180,6 +180,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       if (control.saturated_count > 0) ++result.saturated_ticks;
     } else {
       control.duty.setZero();
+      control.abs_term_duty = PerControlTerm{};
       parts.plant.actuate(zero_duty);
     }
 
@@ -207,6 +208,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.measured_deg = frame.angle_deg;
     tick.velocity_estimate_deg_s = control.velocity_deg_s;
     tick.duty = control.duty;
+    tick.term_duty = control.abs_term_duty;
     tick.pad_force_N = frame.pad_force_N;
     tick.planned = reference.posture;
     if (parts.truth != nullptr) tick.truth = parts.truth->truth();

@@ -346,3 +346,44 @@ TEST(Metrics, Eq31OfOneRecordIsTheSumOfSquares) {
 
 }  // namespace
 }  // namespace dorsa::sessions
+
+namespace dorsa::sessions {
+namespace {
+
+TEST(Metrics, TermSharesAreEachTermsPartOfTheSettledCommand) {
+  // Before 5 s the integral carries everything (left out); settled, the five terms carry
+  // 1 : 2 : 3 : 4 : 0 of the command, the sliding part alternating in sign like a relay.
+  const Metrics m = metrics_of(1000, [](Record& r, const StandardColumnIds& ids, double t) {
+    const bool settled = t >= 5.0;
+    const double relay = (static_cast<long>(std::lround(t / kT)) % 2 == 0) ? 4.0 : -4.0;
+    const std::array<double, 5> terms = settled ? std::array<double, 5>{1.0, 2.0, 3.0, relay, 0.0}
+                                                : std::array<double, 5>{0.0, 0.0, 9.0, 0.0, 0.0};
+    for (std::size_t k = 0; k < terms.size(); ++k)
+      r.set(*ids.term_duty[k], terms[k]);
+  });
+  ASSERT_TRUE(m.term_shares.has_value());
+  const std::array<double, 5> expected{0.1, 0.2, 0.3, 0.4, 0.0};
+  for (std::size_t k = 0; k < expected.size(); ++k)
+    EXPECT_NEAR((*m.term_shares)[k], expected[k], 1e-6) << kControlTerms[k].name;
+}
+
+TEST(Metrics, TrueErrorIsTruthAgainstReferenceNotTheMeasurement) {
+  // The measurement lags 0.09 deg behind on every joint; the truth is 0.02 deg ahead, 0.05 on
+  // theta12 in the settled window.
+  const Metrics m = metrics_of(1000, [](Record& r, const StandardColumnIds& ids, double t) {
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      set_tracking(r, ids, t, j, -0.09, 0.0);
+      const double ahead = kJointNames[j] == std::string_view("theta12") && t >= 5.0 ? 0.05 : 0.02;
+      r.set(*ids.true_deg[j], reference(j, t) + ahead);
+    }
+  });
+  EXPECT_NEAR(*m.max_abs_error_deg, 0.09, kTol);
+  ASSERT_TRUE(m.true_max_abs_error_deg.has_value());
+  EXPECT_NEAR(*m.true_max_abs_error_deg, 0.05, kTol);
+  EXPECT_EQ(m.true_max_abs_error_joint, "theta12");
+  const double rms = std::sqrt((22.0 * 0.02 * 0.02 + 0.05 * 0.05) / 23.0);
+  EXPECT_NEAR(*m.true_rms_error_deg, rms, kTol);
+}
+
+}  // namespace
+}  // namespace dorsa::sessions

@@ -23,8 +23,8 @@ rotation left 6 deg in 4 s
 hold 3 s
 neutral in 4 s
 """
-CONTROLLERS = ["twisting", "twisting-implicit", "twisting-paper", "twisting-paper-implicit", "pd",
-               "linear"]
+CONTROLLERS = ["twisting", "twisting-implicit", "twisting-kalman", "twisting-dob",
+               "twisting-dob-implicit", "twisting-paper", "twisting-paper-implicit", "pd", "linear"]
 BODIES = ["soft", "volunteer1"]
 ARGS = None
 
