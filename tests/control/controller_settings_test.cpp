@@ -148,7 +148,7 @@ disturbance_step_deg_s2 = 30.0)");
       parse(replace(replace(kalman, "known_input = true", "known_input = false"),
                     "error = \"measured\"", "error = \"measured\"\ndisturbance_observer = true")));
   EXPECT_NE(pure.message.find("known_input = true"), std::string::npos) << pure.message;
-  EXPECT_EQ(pure.line, 4u);
+  EXPECT_EQ(pure.line, 5u);  // disturbance_observer, after error on line 4
   // On the super-twisting differentiator too.
   const Diagnostic std_dob = first_error(parse(replace(
       kValid, "error = \"measured\"", "error = \"measured\"\ndisturbance_observer = true")));
@@ -299,7 +299,7 @@ TEST(ControllerSettings, IrrelevantKeysAreWarnings) {
   const Diagnostic d =
       first_error(parse(replace(difference, "error = \"measured\"", "error = \"estimated\"")));
   EXPECT_EQ(d.line, 4u);
-  EXPECT_NE(d.message.find("needs the super-twisting differentiator"), std::string::npos);
+  EXPECT_NE(d.message.find("needs an estimator"), std::string::npos);
 }
 
 TEST(ControllerSettings, GroupAndJointOverrides) {
