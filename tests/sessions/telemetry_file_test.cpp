@@ -59,8 +59,9 @@ TEST(TelemetryFile, HeaderDescribesEveryColumn) {
   EXPECT_EQ(scan.frames, 1000u);
   EXPECT_EQ(n, 1000u);
   EXPECT_EQ(scan.corrupt_frames + scan.torn_bytes + scan.missing_seq, 0u);
-  // 183 standard columns with truth: 8 + 182 × 4 bytes of record, 8 of framing.
-  EXPECT_EQ(frame_bytes(file.schema()), 8u + 182u * 4u + 8u);
+  // 188 standard columns with truth (the five term_*_duty among them): 8 + 187 × 4 bytes of
+  // record, 8 of framing.
+  EXPECT_EQ(frame_bytes(file.schema()), 8u + 187u * 4u + 8u);
 }
 
 TEST(TelemetryFile, TornTailIsDroppedAndCorruptFramesSkipped) {
