@@ -47,7 +47,8 @@ TARGET_VELOCITY_RMS_DEG_S = 0.5
 TARGET_TRUE_MAX_ERROR_DEG = 0.25
 PD_WORSE_RATIO = 2.0
 SLIDING_PAIR = ("twisting-dob-implicit", "twisting-dob")
-TERMS = ["model", "linear", "integral", "sliding", "observer"]  # dsl/plan/control_term.hpp kControlTerms
+# The parts of the law, as dsl/plan/control_term.hpp kControlTerms names them.
+TERMS = ["model", "linear", "integral", "sliding", "observer"]
 
 # An outcome's rank when the worst over seeds is taken.
 OUTCOME_RANK = {"completed": 0, "stopped": 1, "interrupted": 2, "safety_stop": 3, "fault": 4,

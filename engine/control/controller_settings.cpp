@@ -108,8 +108,7 @@ class Parser {
   settings::Field gain(Gain g, const toml::table& table, std::string_view where,
                        std::optional<std::pair<double, Where>>& out) {
     double scratch = 0.0;
-    settings::Field field =
-        settings::real(kGains[g].key, scratch, kGains[g].range, kGains[g].unit);
+    settings::Field field = settings::real(kGains[g].key, scratch, kGains[g].range, kGains[g].unit);
     field.set_real = [&out, &table, g,
                       where = std::string(settings::SettingsFile::in(where))](double v) {
       out = std::pair{v, Where{key_region(table, kGains[g].key), where}};

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string_view>
 
+#include "dsl/plan/control_term.hpp"
 #include "dsl/plan/event_kind.hpp"
 #include "dsl/plan/joints.hpp"
-#include "dsl/plan/control_term.hpp"
 #include "dsl/plan/loop_mode.hpp"
 #include "dsl/plan/pads.hpp"
 #include "dsl/plan/posture.hpp"

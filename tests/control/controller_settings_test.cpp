@@ -159,7 +159,19 @@ disturbance_step_deg_s2 = 30.0)");
       << missing.message;
   const Diagnostic zero = first_error(
       parse(replace(kalman, "disturbance_step_deg_s2 = 30.0", "disturbance_step_deg_s2 = 0")));
-  EXPECT_NE(zero.message.find("outside"), std::string::npos) << zero.message;
+  EXPECT_NE(zero.message.find("= 0 deg/s² is outside (0, "), std::string::npos) << zero.message;
+  const Diagnostic text = first_error(parse(
+      replace(kalman, "error = \"measured\"", "error = \"measured\"\ndisturbance_observer = 1")));
+  EXPECT_NE(text.message.find("`disturbance_observer` in [feedback] must be true or false"),
+            std::string::npos)
+      << text.message;
+  // The super-twisting differentiator's keys under the chain filter: warnings, not errors.
+  const Result<ControllerSettings> stray = parse(kalman + "L_duty = 0.003\n");
+  ASSERT_TRUE(stray.ok());
+  ASSERT_EQ(stray.diagnostics.size(), 1u);
+  EXPECT_EQ(stray.diagnostics[0].severity, Severity::warning);
+  EXPECT_NE(stray.diagnostics[0].message.find("`L_duty` is ignored"), std::string::npos)
+      << stray.diagnostics[0].message;
   const Result<ControllerSettings> group =
       parse(kalman + "[groups.arms]\ndisturbance_step_deg_s2 = 5.0\n");
   ASSERT_TRUE(group.ok());

@@ -86,10 +86,12 @@ class ReportKeys : public ::testing::Test {
 
 TEST(StandardColumns, EveryGroupHasItsSlotsAndEveryColumnIsFound) {
   const Schema schema{standard_columns({.simulation_truth = true})};
-  // docs/sessions.md: 4 + 5 per joint + 6 pads + 3 axes, and with the truth 2 per joint + 6 + 3.
-  EXPECT_EQ(schema.size(), 4 + 5 * kJointCount + kPadCount + kTrunkAxisCount + 2 * kJointCount +
-                               kPadCount + kTrunkAxisCount);
-  EXPECT_EQ(standard_columns().size(), 4 + 5 * kJointCount + kPadCount + kTrunkAxisCount);
+  // docs/sessions.md: 4 + 5 per joint + 6 pads + 3 axes + 5 terms of the law, and with the truth
+  // 2 per joint + 6 + 3.
+  EXPECT_EQ(schema.size(), 4 + 5 * kJointCount + kPadCount + kTrunkAxisCount + kControlTermCount +
+                               2 * kJointCount + kPadCount + kTrunkAxisCount);
+  EXPECT_EQ(standard_columns().size(),
+            4 + 5 * kJointCount + kPadCount + kTrunkAxisCount + kControlTermCount);
   const StandardColumnIds ids = StandardColumnIds::resolve(schema);
   std::set<std::size_t> found;
   for (const StandardColumnInfo& group : kStandardColumns) {
@@ -108,6 +110,8 @@ TEST(StandardColumns, EveryGroupHasItsSlotsAndEveryColumnIsFound) {
   EXPECT_EQ(schema.columns()[9].name, "ref_theta12_deg");
   EXPECT_EQ(*ids.pad_N[2], schema.find("pad3_N"));
   EXPECT_EQ(*ids.trunk_deg[1], schema.find("trunk_side_flexion_deg"));
+  EXPECT_EQ(*ids.term_duty[static_cast<std::size_t>(ControlTerm::sliding)],
+            schema.find("term_sliding_duty"));
 }
 
 TEST_F(ReportKeys, EveryReportHasExactlyTheDeclaredKeys) {
