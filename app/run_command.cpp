@@ -31,8 +31,9 @@ Command add_run_command(CLI::App& parent, const Context& context) {
   // instead of running on another body than it asked for.
   cli->add_option("--dummy", *old_dummy)->group("");
   cli->add_option("--controller", options->controller,
-                  "Controller: twisting (default), twisting-implicit, twisting-paper, "
-                  "twisting-paper-implicit, pd, linear (models/controllers/)");
+                  "Controller: twisting (default), twisting-implicit, twisting-kalman, "
+                  "twisting-dob, twisting-dob-implicit, twisting-paper, twisting-paper-implicit, "
+                  "pd, linear (models/controllers/; docs/control.md)");
   cli->add_option("--patient", options->patient,
                   "Patient profile (TOML, docs/patients.md): its limits apply and the session is "
                   "filed under its id");

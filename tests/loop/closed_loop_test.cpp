@@ -8,6 +8,7 @@
 // reference| of every joint — the measured angle is what the potentiometer chain delivers, so
 // its 10-bit steps (0.29°) are in the figure.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -272,6 +273,96 @@ TEST(Controllers, TheImplicitFormsHalveThePublishedSchemesHoldChattering) {
                explicit_deg, implicit_deg, implicit_deg / explicit_deg);
   EXPECT_GT(explicit_deg, 1.0);  // the published explicit scheme dithers by degrees
   EXPECT_LE(implicit_deg, 0.5 * explicit_deg);
+}
+
+// ---- what carries the command, and a start off the reference (issue 9) ------------------------
+
+/// Each term's Σ_j |duty| over the settled ticks, as the loop reports it (kControlTerms order),
+/// over the sum of all of them.
+PerControlTerm term_shares(const TraceSink& trace, double settle_s = 5.0) {
+  PerControlTerm sums{};
+  for (const TickTelemetry& t : trace.ticks())
+    if (t.t_s >= settle_s && t.mode == LoopMode::run)
+      for (std::size_t k = 0; k < kControlTermCount; ++k)
+        sums[k] += std::abs(t.term_duty[k]);
+  double total = 0.0;
+  for (const double v : sums)
+    total += v;
+  for (double& v : sums)
+    v = total > 0.0 ? v / total : 0.0;
+  return sums;
+}
+
+constexpr std::size_t kSliding = static_cast<std::size_t>(ControlTerm::sliding);
+constexpr std::size_t kObserver = static_cast<std::size_t>(ControlTerm::observer);
+constexpr std::size_t kIntegral = static_cast<std::size_t>(ControlTerm::integral);
+
+// The term shares come from the laws themselves: on the default the twisting terms are a top
+// layer over PI and the model (no observer); with the disturbance observer in place of the
+// integral the sliding mode carries several times more of the command and the observer a part.
+TEST(Controllers, TheTermSharesSayWhichPartOfTheLawDoesTheWork) {
+  const Figures twisting = run("medium", kFlexion, "twisting", steady_resistance());
+  const Figures dob = run("medium", kFlexion, "twisting-dob", steady_resistance());
+  ASSERT_EQ(twisting.result.outcome, LoopOutcome::completed);
+  ASSERT_EQ(dob.result.outcome, LoopOutcome::completed);
+  const PerControlTerm tw = term_shares(*twisting.trace);
+  const PerControlTerm ob = term_shares(*dob.trace);
+  for (const ControlTermInfo& t : kControlTerms)
+    std::fprintf(stderr, "share %-8s twisting %5.1f %%, twisting-dob %5.1f %%\n",
+                 std::string(t.name).c_str(), 100.0 * tw[static_cast<std::size_t>(t.value)],
+                 100.0 * ob[static_cast<std::size_t>(t.value)]);
+  EXPECT_EQ(tw[kObserver], 0.0);  // no observer in the default
+  EXPECT_GT(tw[kIntegral], 0.05);
+  EXPECT_EQ(ob[kIntegral], 0.0);  // twisting-dob has no integral
+  EXPECT_GT(ob[kObserver], 0.01);
+  EXPECT_GT(ob[kSliding], 2.0 * tw[kSliding]);
+  double sum = 0.0;
+  for (const double v : ob)
+    sum += v;
+  EXPECT_NEAR(sum, 1.0, 1e-9);
+}
+
+// `--initial-error`: every joint starts DEG off its reference, signs alternating in kJointNames
+// order, at rest, the sensors settled on the displaced joints; the controllers bring it back.
+// On the body `none` (no straps to stretch: docs/control.md, "Convergence from an initial
+// error") the default reaches the 0.25° band, measured, within a few seconds.
+TEST(Controllers, ADisplacedStartConvergesToTheReference) {
+  const Plan plan = plan_of(kFlexion.script, pad_map());
+  SimulationSpec spec;
+  spec.models_dir = models_dir();
+  spec.body = "none";
+  spec.plant = steady_resistance();
+  spec.initial_error_deg = 3.0;
+  auto simulation = require(Simulation::prepare(plan, pad_map(), spec), "simulation");
+  TraceSink trace;
+  OperatorCommands commands;
+  const LoopResult result = simulation->run(trace, commands, LoopSettings{});
+  ASSERT_EQ(result.outcome, LoopOutcome::completed) << describe(result.safety);
+  ASSERT_FALSE(trace.ticks().empty());
+  const TickTelemetry& first = trace.ticks().front();
+  ASSERT_TRUE(first.has_truth);
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const double sign = j % 2 == 0 ? 1.0 : -1.0;
+    EXPECT_NEAR(first.truth.angle_deg[j] - first.reference_deg[j], sign * 3.0, 0.05)
+        << kJointNames[j];
+    EXPECT_NEAR(first.measured_deg[j] - first.reference_deg[j], sign * 3.0, 0.2)
+        << kJointNames[j];  // the sensors start settled on the displaced joint
+  }
+  // The first tick from which every joint's measured error stays within 0.25° for 1 s.
+  double band_s = -1.0;
+  std::size_t inside = 0;
+  for (const TickTelemetry& t : trace.ticks()) {
+    const double worst = (t.measured_deg - t.reference_deg).cwiseAbs().maxCoeff();
+    inside = worst <= 0.25 ? inside + 1 : 0;
+    if (inside == 100) {
+      band_s = t.t_s - 0.99;
+      break;
+    }
+  }
+  std::fprintf(stderr, "displaced start 3 deg, body none: in the 0.25 deg band from %.2f s\n",
+               band_s);
+  EXPECT_GE(band_s, 0.1);  // it did start outside
+  EXPECT_LE(band_s, 4.0);
 }
 
 // ---- a guarding volunteer: safety only ----------------------------------------------------------
