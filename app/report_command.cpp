@@ -37,11 +37,17 @@ int run_report(const ReportOptions& options, const Context& context) {
   const sessions::Session& session = *opened.value;
   sessions::MetricsOptions metrics_options;
   metrics_options.settle_s = options.settle_s;
-  const sessions::Metrics metrics = sessions::compute_metrics(session.telemetry(), metrics_options);
   const ReplayedPlan plan = replay_plan(session);
+  // One pass over the telemetry for both halves of the report.
+  sessions::MetricsAccumulator accumulator{session.telemetry().schema(),
+                                           session.telemetry().control_period_s(),
+                                           metrics_options};
+  sessions::ClinicalOptions clinical_options;
+  clinical_options.metrics = &accumulator;
   sessions::ClinicalSummary clinical =
-      sessions::clinical_summary(session, plan.plan ? &*plan.plan : nullptr);
+      sessions::clinical_summary(session, plan.plan ? &*plan.plan : nullptr, clinical_options);
   clinical.plan_problem = plan.problem;
+  const sessions::Metrics metrics = accumulator.result();
   const sessions::PatientDisplay patient = patient_display(session);
 
   if (!options.html.empty() || !options.pdf.empty()) {

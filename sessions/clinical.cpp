@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "dsl/plan/event_kind.hpp"
+#include "sessions/metrics.hpp"
 #include "sessions/report_keys.hpp"
 #include "sessions/session_reader.hpp"
 
@@ -315,6 +316,7 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
   }
 
   telemetry.for_each([&](std::uint32_t, const std::byte* record) {
+    if (options.metrics != nullptr) options.metrics->add(record);
     range.add(record);
     const auto value = [&](const std::optional<std::size_t>& id) {
       return id ? read_value(schema, record, *id) : nan;

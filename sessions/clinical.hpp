@@ -22,6 +22,7 @@ namespace dorsa::sessions {
 
 class TelemetryFile;
 class Session;
+class MetricsAccumulator;
 
 /// The six directions a clinician measures: flexion/extension, side flexion and rotation to the
 /// left and right (positive posture angles are flexion, left side flexion and left rotation).
@@ -104,6 +105,9 @@ struct ClinicalSummary {
 
 struct ClinicalOptions {
   std::size_t plot_points = 1500;  ///< buckets of the decimated series at most
+  /// Fed every record too, so that a whole report (clinical figures and the engineer's
+  /// metrics) reads and decompresses its telemetry once, not twice.
+  MetricsAccumulator* metrics = nullptr;
 };
 
 /// `plan`: the session's script checked again (nullptr: unknown, movements are left out and

@@ -259,9 +259,17 @@ void report_bench(benchmark::State& state, bool html) {
       state.SkipWithError("cannot open the session");
       return;
     }
-    const Metrics metrics = compute_metrics(session.telemetry(), MetricsOptions{});
-    if (html) {
-      const ClinicalSummary clinical = clinical_summary(session, nullptr);
+    if (!html) {
+      const Metrics metrics = compute_metrics(session.telemetry(), MetricsOptions{});
+      benchmark::DoNotOptimize(metrics.samples);
+    } else {
+      // As `dorsa report --html` does it: one pass for the clinical figures and the metrics.
+      MetricsAccumulator accumulator{session.telemetry().schema(),
+                                     session.telemetry().control_period_s(), MetricsOptions{}};
+      ClinicalOptions options;
+      options.metrics = &accumulator;
+      const ClinicalSummary clinical = clinical_summary(session, nullptr, options);
+      const Metrics metrics = accumulator.result();
       std::string page;
       if (Status s =
               session_html(session, metrics, clinical, {"p0042", "Bench", 1961}, render, page);
@@ -271,7 +279,6 @@ void report_bench(benchmark::State& state, bool html) {
       }
       benchmark::DoNotOptimize(page.data());
     }
-    benchmark::DoNotOptimize(metrics.samples);
   }
 }
 void BM_Report30MinMetricsOnly(benchmark::State& state) {

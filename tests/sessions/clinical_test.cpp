@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "sessions/metrics.hpp"
 #include "sessions/session_reader.hpp"
 #include "sessions/telemetry_file.hpp"
 #include "tests/sessions/synthetic_session.hpp"
@@ -104,6 +105,24 @@ TEST(Clinical, KnownRangesRepetitionsAndForces) {
   ASSERT_TRUE(kept);
   EXPECT_NEAR(*kept->directions[0].achieved_deg, 27.0, 1e-4);
   EXPECT_NEAR(*kept->max_force_N, 42.5, 1e-4);
+}
+
+TEST(Clinical, OnePassGivesTheSameMetricsAsTheirOwnRead) {
+  TempDir tmp;
+  const fs::path folder = known_session(tmp.path(), 1800);
+  Session session;
+  ASSERT_TRUE(Session::open(folder, session).ok());
+  const Metrics alone = compute_metrics(session.telemetry(), MetricsOptions{});
+  MetricsAccumulator accumulator{session.telemetry().schema(),
+                                 session.telemetry().control_period_s(), MetricsOptions{}};
+  ClinicalOptions options;
+  options.metrics = &accumulator;
+  const Plan plan = two_flexions();
+  const ClinicalSummary c = clinical_summary(session, &plan, options);
+  const Metrics shared = accumulator.result();
+  EXPECT_EQ(shared.samples, 1800u);
+  EXPECT_EQ(metrics_json(shared), metrics_json(alone));
+  EXPECT_NEAR(*c.range.max_force_N, 42.5, 1e-4);
 }
 
 TEST(Clinical, AStoppedSessionCountsOnlyTheRepetitionsItGotThrough) {
