@@ -40,8 +40,7 @@ int run_report(const ReportOptions& options, const Context& context) {
   const ReplayedPlan plan = replay_plan(session);
   // One pass over the telemetry for both halves of the report.
   sessions::MetricsAccumulator accumulator{session.telemetry().schema(),
-                                           session.telemetry().control_period_s(),
-                                           metrics_options};
+                                           session.telemetry().control_period_s(), metrics_options};
   sessions::ClinicalOptions clinical_options;
   clinical_options.metrics = &accumulator;
   sessions::ClinicalSummary clinical =

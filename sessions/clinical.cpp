@@ -1,9 +1,9 @@
 #include "sessions/clinical.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
-#include <cctype>
 #include <map>
 
 #include <fmt/format.h>
@@ -70,7 +70,8 @@ constexpr std::array kClinicalWording{
                     false},
     ClinicalWording{EventKind::pause, "Paused by the therapist", false},
     ClinicalWording{EventKind::resume, "Resumed by the therapist", false},
-    ClinicalWording{EventKind::stop, "Stopped by the therapist: the orthosis slowed to rest", false},
+    ClinicalWording{EventKind::stop, "Stopped by the therapist: the orthosis slowed to rest",
+                    false},
     ClinicalWording{EventKind::emergency_stop, "Emergency stop: the drive was cut at once", false},
     ClinicalWording{EventKind::safety_stop, "Stopped by the safety supervisor", true},
     ClinicalWording{EventKind::fault, "Stopped by a fault of the orthosis", true},

@@ -134,6 +134,9 @@ figure svg { width: 100%; height: auto; }
 figcaption { color: var(--muted); font-size: .9rem; }
 section { break-inside: auto; }
 .engineer { font-size: .92rem; }
+#progress { font-size: .8rem; }
+#progress th, #progress td { padding: .2rem .3rem; }
+#progress th.num { white-space: normal; }
 footer { color: var(--muted); font-size: .8rem; margin-top: 2rem; border-top: 1px solid var(--line); padding-top: .4rem; }
 @page { size: A4; margin: 14mm 12mm; }
 @media print {
@@ -482,11 +485,10 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
     const auto& high = c.range.max_pad_force_N[p];
     const auto& limit = c.force_limit_N[p];
     const bool over = high && limit && *high > *limit;
-    add(
-        fmt::format("<tr><td>{}</td><td class=\"num{}\" data-key=\"force-{}\">{}</td>"
-                    "<td class=\"num\">{}</td></tr>\n",
-                    html_escape(pad_words(p)), over ? " over" : "", p + 1, fixed(high, 1),
-                    fixed(limit, 0)));
+    add(fmt::format(
+        "<tr><td>{}</td><td class=\"num{}\" data-key=\"force-{}\">{}</td>"
+        "<td class=\"num\">{}</td></tr>\n",
+        html_escape(pad_words(p)), over ? " over" : "", p + 1, fixed(high, 1), fixed(limit, 0)));
   }
   add("</table>\n");
   add(
@@ -668,14 +670,27 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
         "set ylabel \"range reached (deg)\"\nset yrange [0:*]\nset key outside right top\nplot ";
     constexpr std::array<std::string_view, kDirectionCount> names{
         "flexion", "extension", "side flexion L", "side flexion R", "rotation L", "rotation R"};
-    for (std::size_t d = 0; d < kDirectionCount; ++d)
-      body += fmt::format("{}{} using 1:{} with linespoints lt {} pt 7 ps 0.8 title {}",
-                          d ? ", " : "", done, 2 + d, 1 + d, gp_string(names[d]));
-    body += fmt::format(
-        ", {} using 1:2 with points pt 6 ps 1.4 lc rgb \"#b3261e\" title \"not completed\"", other);
-    for (std::size_t d = 1; d < kDirectionCount; ++d)
-      body += fmt::format(", {} using 1:{} with points pt 6 ps 1.4 lc rgb \"#b3261e\" notitle",
-                          other, 2 + d);
+    // Only the directions some session planned or reached beyond sensor noise (the thresholds of
+    // the text report): a line at 0 for a movement never asked of the patient says nothing.
+    std::vector<std::size_t> shown;
+    for (std::size_t d = 0; d < kDirectionCount; ++d) {
+      bool used = false;
+      for (const ProgressEntry& r : rows) {
+        if (!r.problem.empty() || !r.range) continue;
+        const DirectionRange& dr = r.range->directions[d];
+        used = used || (dr.planned_deg && *dr.planned_deg >= 0.05) ||
+               (r.range->trunk_recorded && dr.achieved_deg && *dr.achieved_deg >= 0.5);
+      }
+      if (used) shown.push_back(d);
+    }
+    if (shown.empty()) shown.push_back(0);
+    for (std::size_t i = 0; i < shown.size(); ++i)
+      body +=
+          fmt::format("{}{} using 1:{} with linespoints lt {} pt 7 ps 0.8 title {}", i ? ", " : "",
+                      done, 2 + shown[i], 1 + shown[i], gp_string(names[shown[i]]));
+    for (std::size_t i = 0; i < shown.size(); ++i)
+      body += fmt::format(", {} using 1:{} with points pt 6 ps 1.4 lc rgb \"#b3261e\" {}", other,
+                          2 + shown[i], i == 0 ? "title \"not completed\"" : "notitle");
     plot.figure("range", 900, 340, body + "\n");
     plot.figure(
         "force", 900, 260,

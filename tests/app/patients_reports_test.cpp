@@ -359,7 +359,8 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   const ProcessResult info = run_process({find_program("pdfinfo"), pdf.string()}, dir_);
   ASSERT_EQ(info.status, 0) << info.err << " (pdfinfo: Debian package poppler-utils)";
   EXPECT_NE(info.out.find("(A4)"), std::string::npos) << info.out;
-  const ProcessResult words = run_process({find_program("pdftotext"), "-layout", pdf.string(), "-"}, dir_);
+  const ProcessResult words =
+      run_process({find_program("pdftotext"), "-layout", pdf.string(), "-"}, dir_);
   ASSERT_EQ(words.status, 0) << words.err;
   EXPECT_NE(words.out.find("Ana Example"), std::string::npos) << words.out;
   EXPECT_NE(words.out.find("Range of motion"), std::string::npos);
@@ -367,10 +368,9 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   EXPECT_NE(words.out.find("42.5"), std::string::npos);
   EXPECT_LT(words.out.find("Range of motion"), words.out.find("For the engineer"));
   const fs::path page_png = fs::path{DORSA_BINARY_DIR} / "report-pdf";
-  const ProcessResult rendered =
-      run_process({find_program("pdftoppm"), "-png", "-r", "60", "-f", "1", "-l", "1", pdf.string(),
-                   page_png.string()},
-                  dir_);
+  const ProcessResult rendered = run_process({find_program("pdftoppm"), "-png", "-r", "60", "-f",
+                                              "1", "-l", "1", pdf.string(), page_png.string()},
+                                             dir_);
   ASSERT_EQ(rendered.status, 0) << rendered.err;
   EXPECT_GT(fs::file_size(page_png.string() + "-1.png"), 10000u);
 
