@@ -13,7 +13,8 @@ enum ExitCode : int {
   kExitStopped = exit_status(Outcome::stopped),         ///< stopped by the operator
   kExitSafetyStop = exit_status(Outcome::safety_stop),  ///< the safety supervisor stopped it
   kExitFault = exit_status(Outcome::fault),             ///< a plant or device fault stopped it
-  kExitLinkLost = exit_status(Outcome::link_lost),     ///< the link to the master was lost
+  kExitLinkLost = exit_status(Outcome::link_lost),      ///< the link to the master was lost
+  kExitNotAttached = exit_status(Outcome::refused),     ///< the attach check refused to start
   kExitInternal = exit_status(Outcome::failed),         ///< a bug in dorsa: one line, never a trace
 };
 static_assert(kExitOk == 0, "success is 0 for every shell");

@@ -15,6 +15,7 @@
 #include "dsl/text/closest_word.hpp"
 #include "engine/control/controller_settings.hpp"
 #include "engine/plant/body.hpp"
+#include "engine/plant/fault_injection.hpp"
 #include "sessions/session_paths.hpp"
 
 namespace dorsa::app {
@@ -57,7 +58,7 @@ int exit_code(engine::LoopOutcome outcome) {
   return exit_status(outcome);  // the outcome's own status (dsl/plan/outcome.hpp)
 }
 
-nlohmann::json loop_summary(const engine::LoopResult& r) {
+nlohmann::json loop_summary(const engine::LoopResult& r, const RunOptions& options) {
   nlohmann::json summary{{"loop_outcome", std::string(outcome_name(r.outcome))},
                          {"emergency_stop", r.emergency},
                          {"plan_time_s", r.plan_time_s},
@@ -72,8 +73,18 @@ nlohmann::json loop_summary(const engine::LoopResult& r) {
                            {"p99_jitter_s", r.pace.p99_jitter_s},
                            {"max_work_s", r.pace.max_work_s}}}};
   if (r.outcome == engine::LoopOutcome::safety_stop || r.outcome == engine::LoopOutcome::fault ||
-      r.outcome == engine::LoopOutcome::link_lost)
+      r.outcome == engine::LoopOutcome::link_lost || r.outcome == engine::LoopOutcome::refused) {
     summary["stopped_because"] = engine::describe(r.safety);
+    summary["stop_reason"] = std::string(engine::safety_reason_name(r.safety.reason));
+  }
+  summary["stop_category"] = std::string(engine::stop_category_name(r.stop_category));
+  if (r.stop_decided_s >= 0.0) summary["stop_decided_s"] = r.stop_decided_s;
+  if (r.power_off_s >= 0.0) summary["power_off_s"] = r.power_off_s;
+  summary["restarts"] = r.restarts;
+  summary["engineer_options"] = {{"free_orthosis", options.free_orthosis},
+                                 {"unperturbed", options.unperturbed},
+                                 {"no_guarding", options.no_guarding}};
+  summary["faults_injected"] = options.faults;
   return summary;
 }
 
@@ -121,6 +132,16 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
   spec.plant.seed = options.seed;
   spec.plant.guarding = !options.no_guarding;
   spec.initial_error_deg = options.initial_error_deg;
+  for (const std::string& text : options.faults) {
+    Result<engine::InjectedFault> fault = engine::parse_fault(text);
+    if (!fault.ok()) {
+      for (const Diagnostic& d : fault.diagnostics)
+        err << "dorsa: run: --fault: " << d.message << '\n';
+      exit_code = kExitUsage;
+      return nullptr;
+    }
+    spec.plant.faults.push_back(*fault.value);
+  }
   Result<std::unique_ptr<engine::Simulation>> simulation =
       engine::Simulation::prepare(script.value->plan, *run->map_, spec);
   dsl::render(err, simulation.diagnostics, run->script_text_);
@@ -167,6 +188,7 @@ engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
   TeeSink sink(session, also);
   engine::LoopSettings settings;
   settings.realtime = options_.realtime;
+  settings.attach_check = !options_.free_orthosis;
   if (settings.realtime) {
     // Paced by the clock, the tick must win the CPU over anything else of ours (the console's
     // drawing) and of the machine's: a real-time priority where the system grants one (root or
@@ -179,7 +201,7 @@ engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
 }
 
 bool PreparedRun::finish(const engine::LoopResult& result, std::ostream& err) {
-  nlohmann::json summary = loop_summary(result);
+  nlohmann::json summary = loop_summary(result, options_);
   if (options_.realtime) summary["pace"]["realtime_priority"] = realtime_priority_;
   const sessions::Status finished =
       recorder_->finish({result.outcome, result.pace.overruns, std::move(summary)});

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -37,6 +38,10 @@ struct RunOptions {
   bool full_report = false;        ///< print the whole report (demo), not a summary
   std::string device;              ///< --device: the serial port of the orthosis's master
   std::uint32_t baud = 115200;     ///< --baud
+  /// --free-orthosis: no attach check (the `none` body, bench work); an engineer's option,
+  /// recorded in the manifest.
+  bool free_orthosis = false;
+  std::vector<std::string> faults;  ///< --fault KIND@SECONDS[:TARGET], simulator only
 };
 
 class PreparedRun {
@@ -89,6 +94,6 @@ class PreparedRun {
 int exit_code(engine::LoopOutcome outcome);
 
 /// What the manifest's `summary` holds about the loop: outcome, pace, why it stopped.
-nlohmann::json loop_summary(const engine::LoopResult& result);
+nlohmann::json loop_summary(const engine::LoopResult& result, const RunOptions& options);
 
 }  // namespace dorsa::app

@@ -54,12 +54,23 @@ Command add_run_command(CLI::App& parent, const Context& context) {
                   "order (theta11 +, theta12 -, ...), pads attached: the controllers' convergence "
                   "(default 0; below the supervisor's max_tracking_error_deg)")
       ->option_text("DEG");
+  cli->add_flag("--free-orthosis", options->free_orthosis,
+                "Engineers' option: start without the attach check (the free orthosis, body "
+                "'none'); recorded in the session's manifest");
+  cli->add_option("--fault", options->faults,
+                  "Inject a fault into the simulation (repeatable): KIND@SECONDS[:TARGET] with "
+                  "KIND sensor-stuck:JOINT, sensor-noise:JOINT, sensor-dropout, motor-fail:JOINT, "
+                  "spasm:AXIS, pad-off:PAD (docs/cli.md)")
+      ->allow_extra_args(false)
+      ->take_all()
+      ->excludes(device);
   cli->footer(
       "The session folder (PATIENT/DATE-TIME-SCRIPT under the sessions folder) is the last line "
       "printed; `dorsa report` summarises it. SIGINT or SIGTERM stops the therapy along its "
       "path; a second one is an emergency stop.\nExit status: 0 completed, 1 the script or "
       "profile has errors, 2 usage error or unreadable file, 3 stopped by the operator, 4 safety "
-      "stop, 5 fault, 6 the link to the orthosis was lost (docs/cli.md).");
+      "stop, 5 fault, 6 the link to the orthosis was lost, 7 refused to start: a pad is not "
+      "attached (docs/cli.md).");
   return Command{cli, [options, simulated, old_dummy, &context] {
                    if (!old_dummy->empty()) {
                      *context.err << "dorsa: run: --dummy is now --body (the bodies are in "

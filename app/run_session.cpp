@@ -105,7 +105,8 @@ int run_simulated_session(const RunOptions& options, const Context& context) {
       out << fmt::format("{} after {:.2f} s", outcome_name(result.outcome), result.duration_s);
       if (result.outcome == engine::LoopOutcome::safety_stop ||
           result.outcome == engine::LoopOutcome::fault ||
-          result.outcome == engine::LoopOutcome::link_lost)
+          result.outcome == engine::LoopOutcome::link_lost ||
+          result.outcome == engine::LoopOutcome::refused)
         out << ": " << engine::describe(result.safety);
       if (metrics.max_abs_error_deg)
         out << fmt::format("; settled tracking error max {:.3f} deg ({}), RMS {:.3f} deg",
@@ -249,8 +250,10 @@ int run_device_session(const RunOptions& options, const Context& context) {
   out.flush();
 
   SessionSink sink(*recorder);
-  const engine::LoopResult result = orthosis.run(sink, commands, engine::LoopSettings{});
-  nlohmann::json summary = loop_summary(result);
+  engine::LoopSettings loop;
+  loop.attach_check = !options.free_orthosis;  // the engineer's option, recorded in the summary
+  const engine::LoopResult result = orthosis.run(sink, commands, loop);
+  nlohmann::json summary = loop_summary(result, options);
   summary["device"] = device_summary(link, identity, options);
   const sessions::Status finished =
       recorder->finish({result.outcome, result.pace.overruns, summary});
@@ -263,8 +266,7 @@ int run_device_session(const RunOptions& options, const Context& context) {
     err << "dorsa: cannot read back the session: " << s.error << '\n';
   } else {
     const sessions::Metrics metrics = sessions::compute_metrics(session.telemetry());
-    out << fmt::format("{} after {:.2f} s", outcome_name(result.outcome),
-                       result.duration_s);
+    out << fmt::format("{} after {:.2f} s", outcome_name(result.outcome), result.duration_s);
     if (result.outcome == engine::LoopOutcome::safety_stop ||
         result.outcome == engine::LoopOutcome::fault ||
         result.outcome == engine::LoopOutcome::link_lost)

@@ -9,7 +9,7 @@
 namespace dorsa::app {
 
 /// Exit status: 0 completed, 1 invalid script/profile/models, 2 usage or unwritable sessions,
-/// 3 stopped by the operator, 4 safety stop, 5 fault, 6 link lost.
+/// 3 stopped by the operator, 4 safety stop, 5 fault, 6 link lost, 7 refused: a pad not attached.
 int run_simulated_session(const RunOptions& options, const Context& context);
 
 /// The same on the orthosis's master controller over its serial line (device/): the references

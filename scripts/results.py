@@ -52,9 +52,9 @@ TERMS = ["model", "linear", "integral", "sliding", "observer"]
 
 # An outcome's rank when the worst over seeds is taken.
 OUTCOME_RANK = {"completed": 0, "stopped": 1, "interrupted": 2, "safety_stop": 3, "fault": 4,
-                "link_lost": 5, "failed": 6, "error": 7}
-# dorsa run: completed, stopped, safety stop, fault, link lost — all results
-RESULT_EXITS = {0, 3, 4, 5, 6}
+                "link_lost": 5, "refused": 6, "failed": 7, "error": 8}
+# dorsa run: completed, stopped, safety stop, fault, link lost, refused — all results
+RESULT_EXITS = {0, 3, 4, 5, 6, 7}
 
 # The `dorsa report --json` this script reads (sessions/report_keys.hpp, kReportSchemaVersion).
 # Its keys are found in this file's own code (report_reads below); tests/sessions/
@@ -64,6 +64,11 @@ REPORT_SCHEMA_VERSION = 1
 # Reads through variables that the scan cannot follow: (key, …), 0 for a list's elements.
 INDIRECT_READS = [("end_reason", "t_s"), ("end_reason", "message"),
                   ("trunk_vs_plan", 0, "max_abs_deg")]
+# The fault-injection runs: each kind once, at 2 s (in the first movement, at speed).
+FAULT_THERAPY = "examples/flexion-program.dorsa"
+FAULTS = [("sensor-dropout@2", "medium"), ("sensor-stuck@2:alpha1", "medium"),
+          ("sensor-noise@2:theta12", "medium"), ("motor-fail@2:alpha2", "medium"),
+          ("spasm@2:flexion", "volunteer1"), ("pad-off@2:shoulder_left", "medium")]
 
 
 @dataclass(frozen=True)
@@ -73,6 +78,7 @@ class Job:
     body: str
     seed: int
     guarding: bool  # volunteers guard (the default); False: --no-guarding
+    fault: str = ""  # --fault KIND@SECONDS[:TARGET]; fault runs are reported apart
 
 
 @dataclass
@@ -92,12 +98,17 @@ class Run:
 
 def run_job(dorsa, models, job, sessions_root, keep):
     folder = Path(sessions_root) / (f"{Path(job.therapy).stem}-{job.controller}-{job.body}-"
-                                    f"s{job.seed}{'-guarding' if job.guarding else ''}")
+                                    f"s{job.seed}{'-guarding' if job.guarding else ''}"
+                                    f"{'-' + re.sub(r'[^a-z0-9]+', '-', job.fault) if job.fault else ''}")
     command = [dorsa] + (["--models", models] if models else []) + [
         "run", job.therapy, "--sim", "--body", job.body, "--controller", job.controller,
         "--seed", str(job.seed), "--sessions", str(folder)]
     if not job.guarding:
         command.append("--no-guarding")
+    if job.body == "none":
+        command.append("--free-orthosis")  # nothing to attach: the engineer's option
+    if job.fault:
+        command += ["--fault", job.fault]
     start = time.monotonic()
     done = subprocess.run(command, capture_output=True, text=True, cwd=REPO)
     wall_s = time.monotonic() - start
@@ -211,7 +222,7 @@ class Cell:
 
     @property
     def outcome(self):
-        return max((r.outcome for r in self.runs), key=lambda o: OUTCOME_RANK.get(o, 7))
+        return max((r.outcome for r in self.runs), key=lambda o: OUTCOME_RANK.get(o, len(OUTCOME_RANK)))
 
     @property
     def completed(self):
@@ -242,6 +253,8 @@ def group(runs):
     cells = {}
     for run in runs:
         j = run.job
+        if j.fault:
+            continue  # reported in their own section
         cells.setdefault((j.therapy, j.controller, j.body, j.guarding), []).append(run)
     return {key: Cell(sorted(value, key=lambda r: r.job.seed)) for key, value in cells.items()}
 
@@ -754,6 +767,7 @@ def document(args, runs, wall_s, therapies, bodies, controllers, seeds, default)
     out.append("The paper's convergence and MSE figures come from the device with volunteers, its "
                "velocity and chattering figures from its simulation (§3.1); ours are all from the "
                "simulated orthosis with the bodies above.\n")
+    out.extend(safety_section(runs, default))
     return "\n".join(out)
 
 
@@ -825,6 +839,65 @@ def issue9_checks(cells, therapies, bodies, controllers, default):
         lines.append("9. Share of the command carried by the sliding-mode terms (settled, mean "
                      "|duty|): " + ", ".join(shares) + ".")
     return lines
+def safety_section(runs, default):
+    """Forces against their limit per body; stop times per category; detection per fault."""
+    out = ["## Safety: forces, stops and faults\n"]
+    tracked = [r for r in runs if not r.error and not r.job.fault and r.job.controller == default]
+    if tracked:
+        out.append(f"**Worst measured pad force against the {DEFAULT_FORCE_LIMIT_N:.0f} N default "
+                   f"limit** (`{default}`, every therapy and seed; the target is at most 10 % "
+                   "over):\n")
+        out.append(md_row(["body", "guarding", "worst pad (N)", "over the limit", "true (N)",
+                           "force holds", "outcomes"]))
+        out.append(md_row(["---"] * 7))
+        for body in BODIES:
+            for guarding in (False, True):
+                group_runs = [r for r in tracked if r.job.body == body and r.job.guarding == guarding]
+                if not group_runs:
+                    continue
+                pads = [figures(r.report)["pad"] for r in group_runs]
+                pads = [p for p in pads if p is not None]
+                trues = [figures(r.report)["pad_true"] for r in group_runs]
+                trues = [p for p in trues if p is not None]
+                worst_pad = max(pads) if pads else None
+                over = (100.0 * (worst_pad - DEFAULT_FORCE_LIMIT_N) / DEFAULT_FORCE_LIMIT_N
+                        if worst_pad is not None else None)
+                holds = sum(figures(r.report)["force_holds"] or 0 for r in group_runs)
+                outcomes = sorted({r.outcome for r in group_runs})
+                out.append(md_row([body, "yes" if guarding else "no", fmt(worst_pad, 1),
+                                   "n/a" if over is None else
+                                   (f"{over:+.1f} %" + (" **beyond 10 %**" if over > 10 else "")),
+                                   fmt(max(trues) if trues else None, 1), str(holds),
+                                   ", ".join(outcomes)]))
+        out.append("")
+    faulted = [r for r in runs if r.job.fault]
+    if faulted:
+        out.append("**Injected faults** (`dorsa run … --fault`, fault at 2 s in the first "
+                   f"movement of `{Path(FAULT_THERAPY).stem}`, seed {faulted[0].job.seed}): "
+                   "detection time = when the supervisor decided minus when the fault struck; "
+                   "power off = when the drive was cut, after the fault.\n")
+        out.append(md_row(["fault", "body", "exit", "found by", "category", "detection (s)",
+                           "power off (s)"]))
+        out.append(md_row(["---"] * 7))
+        stops = {}
+        for r in sorted(faulted, key=lambda r: FAULTS.index((r.job.fault, r.job.body))):
+            summary = r.report.get("summary", {}) if not r.error else {}
+            at = float(r.job.fault.split("@")[1].split(":")[0])
+            decided = summary.get("stop_decided_s")
+            power = summary.get("power_off_s")
+            category = summary.get("stop_category", "?")
+            if decided is not None and power is not None:
+                stops.setdefault(category, []).append(power - decided)
+            out.append(md_row([f"`{r.job.fault}`", r.job.body, str(r.exit_code),
+                               summary.get("stop_reason", r.error or "—"), category,
+                               fmt(decided - at if decided is not None else None, 3),
+                               fmt(power - at if power is not None else None, 3)]))
+        out.append("")
+        if stops:
+            out.append("**Stop times per category** (decision to power off, over the fault runs): "
+                       + "; ".join(f"{c}: {min(v):.2f}–{max(v):.2f} s" for c, v in
+                                   sorted(stops.items())) + ".\n")
+    return out
 
 
 # -------------------------------------------------------------------------------------- main
@@ -952,6 +1025,12 @@ def main():
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--models", help="models folder (default: the one dorsa was built with)")
     parser.add_argument("--keep-sessions", help="keep the sessions in this folder")
+    parser.add_argument("--faults", action="store_true",
+                        help="add the fault-injection runs to a partial matrix")
+    parser.add_argument("--no-faults", action="store_true",
+                        help="leave out the fault-injection runs of the full matrix")
+    parser.add_argument("--faults-only", action="store_true",
+                        help="only the fault-injection runs (and the safety section)")
     args = parser.parse_args()
 
     therapies = args.therapy or list(THERAPIES)
@@ -971,6 +1050,14 @@ def main():
     # The volunteers guarding: every controller, the first seed.
     jobs += [Job(t, c, b, seeds[0], True) for t in therapies for c in controllers for b in bodies
              if b in VOLUNTEERS]
+    if args.faults_only:
+        jobs = []
+    # Every injectable fault once, in the first movement at speed (docs/safety.md).
+    # (With the full matrix, or when asked: a partial matrix is about the rows it names.)
+    if args.faults or args.faults_only or (
+            not args.no_faults and not args.quick and not args.therapy and not args.bodies):
+        jobs += [Job(FAULT_THERAPY, default_controller(args.dorsa), body, seeds[0], False, fault)
+                 for fault, body in FAULTS]
     start = time.monotonic()
     runs = run_matrix(args, jobs)
     wall_s = time.monotonic() - start

@@ -331,7 +331,9 @@ void BM_Session(benchmark::State& state, const std::string& body, SinkKind kind)
     }
     InterleavedBaseline baseline(timed->plant(), *sink, 10);
     const double cpu0 = thread_cpu_s(), wall0 = wall_s();
-    const LoopResult result = timed->run(baseline, commands, LoopSettings{});
+    LoopSettings settings;
+    settings.attach_check = body != "none";  // the free orthosis's pads touch nothing
+    const LoopResult result = timed->run(baseline, commands, settings);
     if (recorder) recorder->finish({sessions::Outcome::completed, 0, {}});  // drains, syncs
     session_cpu_s = thread_cpu_s() - cpu0 - baseline.spent_cpu_s();
     session_wall_s = wall_s() - wall0 - baseline.spent_wall_s();

@@ -65,7 +65,9 @@ int run_child(int minutes, const std::string& body) {
 
   OperatorCommands commands;
   const auto start = std::chrono::steady_clock::now();
-  const LoopResult result = sim->run(sink, commands, LoopSettings{});
+  LoopSettings settings;
+  settings.attach_check = body != "none";  // the free orthosis's pads touch nothing
+  const LoopResult result = sim->run(sink, commands, settings);
   const sessions::Status finished = recorder->finish({sessions::Outcome::completed, 0, {}});
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

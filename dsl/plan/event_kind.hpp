@@ -28,6 +28,11 @@ enum class EventKind : std::uint8_t {
   session_end,
   interrupted,
   link_lost,
+  power_off,
+  restart,
+  restart_refused,
+  attach,
+  attach_refused,
 };
 
 struct EventKindInfo {
@@ -62,6 +67,16 @@ inline constexpr std::array kEventKinds{
                   "a reader found the session's writer dead"},
     EventKindInfo{EventKind::link_lost, "link_lost", true,
                   "the link to the master controller was lost (a fault of its own kind)"},
+    EventKindInfo{EventKind::power_off, "power_off", false,
+                  "the drives are cut (after a stop, a fault or the end)"},
+    EventKindInfo{EventKind::restart, "restart", false,
+                  "the operator restarted motion after a stop, from the measured posture"},
+    EventKindInfo{EventKind::restart_refused, "restart_refused", false,
+                  "a restart asked for while the stop's cause persists"},
+    EventKindInfo{EventKind::attach, "attach", false,
+                  "the attach check before the first movement, passed or skipped by an engineer"},
+    EventKindInfo{EventKind::attach_refused, "attach_refused", true,
+                  "the attach check failed: the therapy does not start"},
 };
 static_assert(is_enum_table(kEventKinds), "kEventKinds: one row per EventKind, in order");
 

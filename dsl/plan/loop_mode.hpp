@@ -12,7 +12,13 @@
 namespace dorsa {
 
 /// The recorded code is the enumerator's value: never renumber, only append.
-enum class LoopMode : std::int32_t { run = 0, paused = 1, stopping = 2, stopped = 3 };
+enum class LoopMode : std::int32_t {
+  run = 0,
+  paused = 1,
+  stopping = 2,
+  stopped = 3,
+  restarting = 4
+};
 
 struct LoopModeInfo {
   LoopMode value;
@@ -29,6 +35,8 @@ inline constexpr std::array kLoopModes{
                  "control on"},
     LoopModeInfo{LoopMode::stopping, "stopping", "a stop profile brings the orthosis to rest"},
     LoopModeInfo{LoopMode::stopped, "stopped", "at rest after a stop; nothing moves"},
+    LoopModeInfo{LoopMode::restarting, "restarting",
+                 "after a stop, ramping from the measured posture back onto the reference"},
 };
 static_assert(is_enum_table(kLoopModes), "kLoopModes: one row per LoopMode, in order");
 

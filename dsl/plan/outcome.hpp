@@ -20,6 +20,7 @@ enum class Outcome : std::uint8_t {
   failed,
   interrupted,
   link_lost,
+  refused,
 };
 
 struct OutcomeInfo {
@@ -48,6 +49,9 @@ inline constexpr std::array kOutcomes{
                 "found dead: the process ended without closing the session"},
     OutcomeInfo{Outcome::link_lost, "link_lost", 6, true,
                 "the link to the orthosis's master controller fell silent past its watchdog"},
+    OutcomeInfo{Outcome::refused, "refused", 7, true,
+                "the attach check refused to start: a pad's contact force is outside its window; "
+                "nothing moved"},
 };
 static_assert(is_enum_table(kOutcomes), "kOutcomes: one row per Outcome, in order");
 

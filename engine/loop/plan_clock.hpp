@@ -12,6 +12,16 @@ class PlanClock {
 
   /// Running: r goes (or stays) toward 1; not running: toward 0.
   void set_running(bool running) { running_ = running; }
+  /// The ramp for what follows (a protective stop decelerates faster than a pause); the rate
+  /// continues from where it is, so it never jumps.
+  void set_ramp_s(double ramp_s) { ramp_s_ = ramp_s; }
+  /// Plan time stops at once: only when power is removed (category 0), so nothing follows it.
+  void halt_now() {
+    running_ = false;
+    progress_ = 0.0;
+    rate_ = 0.0;
+    rate_derivative_per_s_ = 0.0;
+  }
 
   void advance(double dt_s) {
     const double step = ramp_s_ > 0.0 ? dt_s / ramp_s_ : 1.0;

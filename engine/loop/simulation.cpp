@@ -41,12 +41,12 @@ JointVector alternating_offsets(double error_deg) {
   return out;
 }
 
-Simulation::Simulation(Plan plan, SimulationSpec spec, const JointLimits& joint_limits,
+Simulation::Simulation(Plan plan, SimulationSpec spec, const SupervisedMachine& machine,
                        ReferenceTrajectory references, std::unique_ptr<SimulatedOrthosis> plant,
                        ControllerSet controllers, SafetySettings safety)
     : plan_(std::move(plan)),
       spec_(std::move(spec)),
-      joint_limits_(joint_limits),
+      machine_(machine),
       references_(std::move(references)),
       plant_(std::move(plant)),
       controllers_(std::move(controllers)),
@@ -71,7 +71,8 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
   if (Diagnostics d = check_control_period(**plant.value, *controllers.value); has_errors(d))
     return Out::failure(std::move(d));
   Result<SafetySettings> safety =
-      load_safety_settings(spec.models_dir / std::string(kSafetySettingsFile));
+      spec.safety ? Result<SafetySettings>::success(*spec.safety)
+                  : load_safety_settings(spec.models_dir / std::string(kSafetySettingsFile));
   if (!safety.ok()) return fail_with<std::unique_ptr<Simulation>>(safety);
   if (!(std::isfinite(spec.initial_error_deg) && spec.initial_error_deg >= 0.0 &&
         spec.initial_error_deg < safety.value->max_tracking_error_deg)) {
@@ -83,9 +84,14 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
         spec.initial_error_deg, safety.value->max_tracking_error_deg, kSafetySettingsFile);
     return Out::failure({std::move(d)});
   }
-  return Out::success(std::unique_ptr<Simulation>(
-      new Simulation(plan, spec, map.limits(), std::move(*references.value),
-                     std::move(*plant.value), std::move(*controllers.value), *safety.value)));
+  // The supervisor knows the motors as catalogued: the fastest each can turn its joint.
+  JointVector no_load_deg_s;
+  for (std::size_t j = 0; j < kJointCount; ++j)
+    no_load_deg_s[static_cast<Eigen::Index>(j)] =
+        (*plant.value)->motors()[j].no_load_speed_rad_s() * 180.0 / 3.14159265358979323846;
+  return Out::success(std::unique_ptr<Simulation>(new Simulation(
+      plan, spec, supervised_machine(map, no_load_deg_s), std::move(*references.value),
+      std::move(*plant.value), std::move(*controllers.value), *safety.value)));
 }
 
 LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands,
@@ -94,7 +100,7 @@ LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands,
     plant_->displace_joints(alternating_offsets(spec_.initial_error_deg));
     displaced_ = true;
   }
-  SafetySupervisor supervisor(safety_, joint_limits_);
+  SafetySupervisor supervisor(safety_, machine_);
   const LoopParts parts{plan_,        references_, *plant_, plant_.get(), plant_->nominal_model(),
                         controllers_, supervisor,  sink,    commands};
   return run_therapy(parts, settings);

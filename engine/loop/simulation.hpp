@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "dsl/plan/control_period.hpp"
@@ -29,6 +30,8 @@ struct SimulationSpec {
   /// (theta11 +, theta12 −, …): the sliding mode's convergence, which a start on the reference
   /// never exercises. Must stay below the supervisor's max_tracking_error_deg.
   double initial_error_deg = 0.0;
+  /// The supervisor's thresholds for an engineer's study; none: models/safety.toml, as a therapy.
+  std::optional<SafetySettings> safety;
 };
 
 /// The offsets of SimulationSpec::initial_error_deg: +e, −e, +e, … in kJointNames order.
@@ -56,16 +59,17 @@ class Simulation {
   [[nodiscard]] SimulatedOrthosis& plant() { return *plant_; }
   [[nodiscard]] const SafetySettings& safety() const { return safety_; }
   [[nodiscard]] const SimulationSpec& spec() const { return spec_; }
-  [[nodiscard]] const JointLimits& joint_limits() const { return joint_limits_; }
+  [[nodiscard]] const JointLimits& joint_limits() const { return machine_.range; }
+  [[nodiscard]] const SupervisedMachine& machine() const { return machine_; }
 
  private:
-  Simulation(Plan plan, SimulationSpec spec, const JointLimits& joint_limits,
+  Simulation(Plan plan, SimulationSpec spec, const SupervisedMachine& machine,
              ReferenceTrajectory references, std::unique_ptr<SimulatedOrthosis> plant,
              ControllerSet controllers, SafetySettings safety);
 
   Plan plan_;
   SimulationSpec spec_;
-  JointLimits joint_limits_;
+  SupervisedMachine machine_;
   ReferenceTrajectory references_;
   std::unique_ptr<SimulatedOrthosis> plant_;
   ControllerSet controllers_;

@@ -23,17 +23,22 @@ struct LoopSettings {
   // No period here: the loop ticks at the T its controllers were made for
   // (ControllerSet::sample_s), so that the two cannot disagree.
   bool realtime = false;  ///< paced by the clock; else as fast as the plant integrates
-  /// A pause or a controlled stop slows plan time to a halt over this long (plan_clock.hpp).
+  /// A pause (category 2) slows plan time to a halt over this long, and a resume brings it back
+  /// (plan_clock.hpp). Category 1 stops take the supervisor's protective_stop_s.
   double ramp_s = 1.0;
-  /// After a controlled stop has halted, the orthosis is held this long before the drive is cut.
-  double hold_before_cut_s = 0.5;
   /// After the drive is cut (end, stop, fault), the loop keeps recording this long: the record
   /// shows the orthosis come to rest.
   double record_after_cut_s = 0.5;
+  /// After a stop, the loop waits this long for the operator's explicit restart (the console);
+  /// 0: the session ends with the stop (`dorsa run`).
+  double await_restart_s = 0.0;
+  /// The attach check before the first movement (every pad in the supervisor's window); false
+  /// only for the free orthosis, by an engineer's explicit choice.
+  bool attach_check = true;
 };
 
 /// The loop ends with one of the outcomes marked `from_loop` in dsl/plan/outcome.hpp (completed,
-/// stopped, safety_stop, fault), the same values the session records.
+/// stopped, safety_stop, fault, link_lost, refused), the same values the session records.
 using LoopOutcome = Outcome;
 
 struct LoopResult {
@@ -44,6 +49,10 @@ struct LoopResult {
   double plan_time_s = 0.0;  ///< how far into the plan it got
   std::uint64_t ticks = 0;
   std::uint64_t saturated_ticks = 0;  ///< ticks in which some motor's supply saturated
+  StopCategory stop_category = StopCategory::none;  ///< of the last stop
+  double stop_decided_s = -1.0;                     ///< when the last stop was decided (−1: none)
+  double power_off_s = -1.0;                        ///< when the drive was last cut (−1: never)
+  std::uint32_t restarts = 0;  ///< motion restarted by the operator after a stop
   PaceStatistics pace;
 };
 

@@ -13,6 +13,7 @@ add_library(dorsa_engine_plant STATIC
   nominal_orthosis_model.cpp
   simulated_orthosis.cpp
   pad_consistent_kinematic_map.cpp
+  fault_injection.cpp
 )
 target_include_directories(dorsa_engine_plant PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_plant

@@ -3,6 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
+
+#include "engine/plant/fault_injection.hpp"
 
 namespace dorsa::engine {
 
@@ -22,6 +25,13 @@ struct PlantOptions {
   bool guarding = true;
   /// Plant integration step, seconds (docs/plant.md, "Plant step").
   double step_s = 0.001;
+  /// How tight the therapist straps each pad: the strap's tension presses the pad on the skin
+  /// with this force, balanced by the strap around the body (no net force on either), so that
+  /// the pad cell reads it on top of f_ext (docs/plant.md, "Strapping"). The attach check and
+  /// the contact-loss rule of the supervisor see it.
+  double strap_preload_N = 8.0;
+  /// Faults to inject, in any order (fault_injection.hpp).
+  std::vector<InjectedFault> faults;
 
   /// The plant exactly as the nominal model: no perturbation (noise and guarding as given).
   [[nodiscard]] static PlantOptions unperturbed(std::uint64_t seed = 1) {

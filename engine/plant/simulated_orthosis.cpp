@@ -80,10 +80,60 @@ SimulatedOrthosis::SimulatedOrthosis(Parts parts)
           std::llround(parts.sensors.sample_period_s / parts.options.step_s))),
       stability_index_(parts.stability_index),
       jac_tip_(static_cast<std::size_t>(3 * model_->nv)),
-      jac_body_(static_cast<std::size_t>(3 * model_->nv)) {
+      jac_body_(static_cast<std::size_t>(3 * model_->nv)),
+      strap_preload_N_(trunk_layout_ ? parts.options.strap_preload_N : 0.0),
+      faults_(parts.options.faults),
+      fault_rng_(stream_seed(parts.options.seed, 4)) {
+  std::stable_sort(faults_.begin(), faults_.end(),
+                   [](const InjectedFault& a, const InjectedFault& b) { return a.at_s < b.at_s; });
   mj_forward(model_.get(), data_.get());
-  sensors_.reset(JointVector::Zero(), PadForces{});
+  for (std::size_t p = 0; p < kPadCount; ++p)
+    pads_[p].normal_N = strap_preload_N_;
+  PadForces attached{};
+  attached.fill(strap_preload_N_);
+  sensors_.reset(JointVector::Zero(), attached);
   frame_ = sensors_.sample(0.0);
+  strike_faults();
+  fault_frame(frame_);
+}
+
+void SimulatedOrthosis::strike_faults() {
+  const double now = time_s();
+  while (!faults_.empty() && faults_.front().at_s <= now + 1e-12) {
+    const InjectedFault f = faults_.front();
+    faults_.erase(faults_.begin());
+    switch (f.kind) {
+      case FaultKind::sensor_stuck:
+        stuck_[f.target] = true;
+        stuck_at_deg_[static_cast<Eigen::Index>(f.target)] =
+            frame_.angle_deg[static_cast<Eigen::Index>(f.target)];
+        break;
+      case FaultKind::sensor_noise:
+        noisy_[f.target] = true;
+        break;
+      case FaultKind::sensor_dropout:
+        dropout_ = true;
+        break;
+      case FaultKind::motor_fail:
+        motor_failed_[f.target] = true;
+        break;
+      case FaultKind::spasm:
+        spasm_since_s_[f.target] = now;
+        break;
+      case FaultKind::pad_off:
+        pad_off_[f.target] = true;
+        break;
+    }
+  }
+}
+
+void SimulatedOrthosis::fault_frame(SensorFrame& frame) {
+  std::normal_distribution<double> jump(0.0, kSensorNoise_deg);
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    if (stuck_[j]) frame.angle_deg[i] = stuck_at_deg_[i];
+    if (noisy_[j]) frame.angle_deg[i] += jump(fault_rng_);
+  }
 }
 
 SimulatedOrthosis::~SimulatedOrthosis() = default;
@@ -122,8 +172,12 @@ void SimulatedOrthosis::step() {
         time_s());
   }
   track_sensors();
+  strike_faults();
   if (steps_ % steps_per_sample_ == 0) {
-    frame_ = sensors_.sample(time_s());
+    SensorFrame sampled = sensors_.sample(time_s());
+    fault_frame(sampled);
+    // A dropout: the frames stop coming; the last one stays, with its sequence number.
+    if (!dropout_) frame_ = sampled;
     if (sensors_.saturated() && health_.fault == PlantFault::none) {
       health_.fault = PlantFault::sensor;
       health_.detail = fmt::format(
@@ -160,6 +214,7 @@ void SimulatedOrthosis::apply_motors() {
   mjData* d = data_.get();
   for (std::size_t j = 0; j < kJointCount; ++j) {
     const int dof = layout_.joints[j].dof;
+    if (motor_failed_[j]) continue;  // an open winding: no torque, no back-EMF braking either
     d->qfrc_applied[dof] +=
         plant_motors_[j].joint_torque_N_m(duty_[static_cast<Eigen::Index>(j)], d->qvel[dof]);
   }
@@ -187,16 +242,22 @@ void SimulatedOrthosis::apply_pads() {
     // across it (shear of skin and strap).
     const Eigen::Vector3d stretch_n = stretch.dot(n) * n;
     const Eigen::Vector3d rate_n = rate.dot(n) * n;
+    // A strap that came off (pad-off) holds nothing: no force either way.
     const Eigen::Vector3d force =
-        strap.normal_N_per_m * stretch_n + strap.tangential_N_per_m * (stretch - stretch_n) +
-        strap.normal_N_s_per_m * rate_n + strap.tangential_N_s_per_m * (rate - rate_n);
+        pad_off_[p] ? Eigen::Vector3d::Zero()
+                    : Eigen::Vector3d(strap.normal_N_per_m * stretch_n +
+                                      strap.tangential_N_per_m * (stretch - stretch_n) +
+                                      strap.normal_N_s_per_m * rate_n +
+                                      strap.tangential_N_s_per_m * (rate - rate_n));
     qfrc.noalias() += j_body.transpose() * force;
     qfrc.noalias() -= j_tip.transpose() * force;
     pads_[p].stretch_m = stretch;
     pads_[p].force_on_body_N = force;
     // The pad lies on the skin (the strap holds it flat and passes no moment): its pressure
     // sensor reads the contact force along the skin's normal, whatever the arm's tip does.
-    pads_[p].normal_N = n.dot(force);
+    // The strapping's preload adds to what the cell reads (it presses pad and skin together
+    // and is balanced by the strap around the body); a pad that came off reads nothing.
+    pads_[p].normal_N = pad_off_[p] ? 0.0 : n.dot(force) + strap_preload_N_;
   }
 }
 
@@ -224,9 +285,17 @@ void SimulatedOrthosis::apply_trunk() {
     const double q = d->qpos[a.qpos];
     const double qd = d->qvel[a.dof];
     // f_ext = K_st (φ_s − φ) with φ_s upright, scaled while guarding (eq. 3's environment).
-    const double own = guarding_level_ * (-body_.stiffness_N_m_per_rad[h] * q -
-                                          body_.damping_N_m_s_per_rad[h] * qd) -
-                       body_.gravity_compensation * gravity_torque;
+    double own = guarding_level_ *
+                     (-body_.stiffness_N_m_per_rad[h] * q - body_.damping_N_m_s_per_rad[h] * qd) -
+                 body_.gravity_compensation * gravity_torque;
+    // A spasm (fault injection): the muscles of one axis add a torque step at both levels,
+    // towards extension for flexion, to the right and clockwise for the others.
+    const std::size_t trunk_axis = h % 3;
+    if (spasm_since_s_[trunk_axis] >= 0.0) {
+      const double rise =
+          std::clamp((time_s() - spasm_since_s_[trunk_axis]) / kSpasmRise_s, 0.0, 1.0);
+      own += (trunk_axis == 0 ? -1.0 : 1.0) * kSpasmTorque_N_m * rise;
+    }
     own_torque_N_m_[h] = own;
     d->qfrc_applied[a.dof] += own;
   }

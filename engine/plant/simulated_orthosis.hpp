@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string_view>
 #include <vector>
 
@@ -108,6 +109,10 @@ class SimulatedOrthosis final : public SimulatedPlant {
   void apply_pads();
   void apply_trunk();
   void track_sensors();
+  /// Faults due by now strike (fault_injection.hpp).
+  void strike_faults();
+  /// The sensors' frame as the faults have it.
+  void fault_frame(SensorFrame& frame);
 
   MjModelPtr model_;
   MjDataPtr data_;
@@ -132,6 +137,16 @@ class SimulatedOrthosis final : public SimulatedPlant {
   double stability_index_ = 0.0;
   std::vector<mjtNum> jac_tip_;   ///< 3 × nv scratch
   std::vector<mjtNum> jac_body_;  ///< 3 × nv scratch
+  double strap_preload_N_ = 0.0;
+  std::vector<InjectedFault> faults_;  ///< not yet struck, by time
+  std::array<bool, kJointCount> stuck_{};
+  JointVector stuck_at_deg_ = JointVector::Zero();
+  std::array<bool, kJointCount> noisy_{};
+  std::array<bool, kJointCount> motor_failed_{};
+  std::array<bool, kPadCount> pad_off_{};
+  std::array<double, 3> spasm_since_s_{-1.0, -1.0, -1.0};
+  bool dropout_ = false;
+  std::mt19937_64 fault_rng_;
 };
 
 /// Makes the simulated orthosis with the body of models_dir/bodies/<body>.toml. Errors:

@@ -36,6 +36,34 @@ Result<SafetySettings> read(settings::SettingsFile file) {
                  .optional(),
              settings::integer("max_stale_frames", s.max_stale_frames, Range::closed(1, 100),
                                "ticks")
+                 .optional(),
+             settings::real("speed_window_s", s.speed_window_s, Range::closed(0.01, 0.3), "s")
+                 .optional(),
+             settings::real("joint_speed_factor", s.joint_speed_factor, Range::closed(1.0, 10.0))
+                 .optional(),
+             settings::real("joint_speed_margin_deg_s", s.joint_speed_margin_deg_s,
+                            Range::closed(0.0, 100.0), "deg/s")
+                 .optional(),
+             settings::real("trunk_speed_factor", s.trunk_speed_factor, Range::closed(1.0, 10.0))
+                 .optional(),
+             settings::real("jump_factor", s.jump_factor, Range::closed(1.0, 10.0)).optional(),
+             settings::real("stuck_travel_deg", s.stuck_travel_deg, Range::closed(0.1, 10.0), "deg")
+                 .optional(),
+             settings::real("max_saturation_s", s.max_saturation_s, Range::closed(0.05, 30.0), "s")
+                 .optional(),
+             settings::real("contact_lost_N", s.contact_lost_N, Range::closed(0.0, 50.0), "N")
+                 .optional(),
+             settings::real("contact_lost_s", s.contact_lost_s, Range::closed(0.0, 5.0), "s")
+                 .optional(),
+             settings::real("attach_min_N", s.attach_min_N, Range::closed(0.0, 100.0), "N")
+                 .optional(),
+             settings::real("attach_max_N", s.attach_max_N, Range::closed(0.0, 200.0), "N")
+                 .optional(),
+             settings::real("protective_stop_s", s.protective_stop_s, Range::closed(0.05, 5.0), "s")
+                 .optional(),
+             settings::real("protective_hold_s", s.protective_hold_s, Range::closed(0.0, 10.0), "s")
+                 .optional(),
+             settings::real("restart_ramp_s", s.restart_ramp_s, Range::closed(0.1, 30.0), "s")
                  .optional()})});
     if (file.ok() && s.force_resume_fraction >= s.force_hold_fraction) {
       if (const toml::node* resume = file.root().at_path("safety.force_resume_fraction").node())
@@ -48,6 +76,24 @@ Result<SafetySettings> read(settings::SettingsFile file) {
                         "`force_resume_fraction` = {}: a hold needs hysteresis; set both",
                         s.force_hold_fraction, s.force_resume_fraction));
     }
+    // An ordering between two thresholds: the message sits on the key the file sets (else on
+    // the file, naming both).
+    const auto ordered = [&](std::string_view low, double low_value, std::string_view high,
+                             double high_value, std::string_view why) {
+      if (!file.ok() || low_value < high_value) return;
+      const std::string text = fmt::format("`{}` in [safety] = {} must be below `{}` = {}: {}", low,
+                                           low_value, high, high_value, why);
+      const toml::node* at = file.root().at_path(fmt::format("safety.{}", low)).node();
+      if (at == nullptr) at = file.root().at_path(fmt::format("safety.{}", high)).node();
+      if (at != nullptr)
+        file.error(*at, text);
+      else
+        file.error_about_file(text);
+    };
+    ordered("attach_min_N", s.attach_min_N, "attach_max_N", s.attach_max_N,
+            "the attach window needs a width");
+    ordered("contact_lost_N", s.contact_lost_N, "attach_min_N", s.attach_min_N,
+            "a pad that passes the attach check must not count as lost");
   }
   if (!file.ok()) return Result<SafetySettings>::failure(file.take_diagnostics());
   return Result<SafetySettings>::success(s, file.take_diagnostics());

@@ -22,3 +22,9 @@ dorsa_add_test(app_reports_test
   PROPERTIES LABELS "app;end-to-end" TIMEOUT 300)
 target_compile_definitions(app_reports_test PRIVATE DORSA_EXECUTABLE="$<TARGET_FILE:dorsa>")
 add_dependencies(app_reports_test dorsa)
+dorsa_add_test(app_fault_test
+  SOURCES fault_injection_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  PROPERTIES LABELS "app;end-to-end" TIMEOUT 300)
+target_compile_definitions(app_fault_test PRIVATE DORSA_EXECUTABLE="$<TARGET_FILE:dorsa>")
+add_dependencies(app_fault_test dorsa)

@@ -148,8 +148,8 @@ TEST_F(RunCommand, APatientsSessionsAreFiledUnderTheirId) {
   const std::string profile = script("p.toml",
                                      "id = \"p0042\"\nname = \"Test Patient\"\n\n[maxima]\n"
                                      "flexion_deg = 30\n");
-  const ProcessResult r = run({"run", therapy(8.0), "--sim", "--body", "none", "--patient", profile,
-                               "--sessions", sessions_.string()});
+  const ProcessResult r = run({"run", therapy(8.0), "--sim", "--body", "none", "--free-orthosis",
+                               "--patient", profile, "--sessions", sessions_.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path folder = last_line(r.out);
   EXPECT_EQ(folder.parent_path().filename(), "p0042");
@@ -212,7 +212,7 @@ TEST_F(RunCommand, SigintStopsTheTherapyAlongItsPath) {
   const std::vector<nlohmann::json> log = events(folder);
   EXPECT_TRUE(has_event(log, "stop"));
   EXPECT_FALSE(has_event(log, "emergency_stop"));
-  // A controlled stop: about 1.5 s of therapy, 1 s to slow down, 0.5 s held, 0.5 s recorded.
+  // A controlled stop: about 1.5 s of therapy, 0.5 s to slow down, 0.5 s held, 0.5 s recorded.
   const ProcessResult report = run({"report", folder.string(), "--json"});
   const nlohmann::json figures = nlohmann::json::parse(report.out, nullptr, false);
   EXPECT_GT(figures["duration_s"].get<double>(), 2.5);

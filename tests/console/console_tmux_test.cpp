@@ -210,7 +210,8 @@ TEST_F(Console, At80x24ATherapyRunsPausesResumesAndEmergencyStopsAndTheSessionSa
   tmux_->keys({"Escape"});
   ASSERT_TRUE(tmux_->wait_for(R"(● STOPPED)")) << tmux_->last();
   ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();
-  EXPECT_NE(tmux_->last().find("emergency stop: drive cut"), std::string::npos) << tmux_->last();
+  EXPECT_NE(tmux_->last().find("emergency stop (category 0): drive cut"), std::string::npos)
+      << tmux_->last();
 
   const std::vector<fs::path> folders = session_folders();
   ASSERT_EQ(folders.size(), 1u);

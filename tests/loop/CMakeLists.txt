@@ -15,3 +15,7 @@ dorsa_add_test(loop_control_period_test
   SOURCES control_period_test.cpp
   LIBS dorsa_engine_loop dorsa_dsl
   PROPERTIES LABELS loop TIMEOUT 60)
+dorsa_add_test(loop_stop_restart_test
+  SOURCES stop_restart_test.cpp
+  LIBS dorsa_engine_loop dorsa_dsl rapidcheck rapidcheck_gtest
+  PROPERTIES LABELS loop TIMEOUT 120)

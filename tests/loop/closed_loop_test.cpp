@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -83,20 +84,23 @@ struct Figures {
 };
 
 Figures run(std::string_view body, const Movement& movement, std::string_view controller_name,
-            const PlantOptions& options) {
+            const PlantOptions& options, std::optional<SafetySettings> safety = std::nullopt) {
   const Plan plan = plan_of(movement.script, pad_map());
   SimulationSpec spec;
   spec.models_dir = models_dir();
   spec.body = std::string(body);
   spec.controller = std::string(controller_name);
   spec.plant = options;
+  spec.safety = std::move(safety);
   auto simulation = require(Simulation::prepare(plan, pad_map(), spec), "simulation");
   Figures f;
   f.trace = std::make_unique<TraceSink>();
   f.sink = &f.trace->figures();
   OperatorCommands commands;
   const auto start = std::chrono::steady_clock::now();
-  f.result = simulation->run(*f.trace, commands, LoopSettings{});
+  LoopSettings settings;
+  settings.attach_check = body != "none";  // the free orthosis's pads touch nothing
+  f.result = simulation->run(*f.trace, commands, settings);
   f.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   f.guarding_episodes = simulation->plant().guarding_episodes().size();
   std::fprintf(
@@ -203,11 +207,37 @@ INSTANTIATE_TEST_SUITE_P(
 
 // ---- the other controller variants ------------------------------------------------------------
 
+/// The shipped thresholds without the joint speed rule: for studies of the published scheme,
+/// whose limit cycle the rule stops within a second (the test below), not for therapies.
+SafetySettings without_joint_speed_rule() {
+  SafetySettings s = shipped_safety_settings();
+  s.joint_speed_margin_deg_s = 1e3;
+  return s;
+}
+
+bool published_scheme(std::string_view controller) {
+  return controller.starts_with("twisting-paper");
+}
+
+// The published gains at T = 0.01 s put the joints the plan holds still into a limit cycle
+// (alpha4: ±1.7 deg true, up to 97 deg/s, on the medium dummy): the supervisor's joint speed rule
+// must end such a therapy in a protective stop, long before anything else would.
+TEST(Controllers, TheSupervisorStopsThePublishedSchemesLimitCycle) {
+  const Figures f = run("medium", kFlexion, "twisting-paper", steady_resistance());
+  EXPECT_EQ(f.result.outcome, LoopOutcome::safety_stop) << describe(f.result.safety);
+  EXPECT_EQ(f.result.safety.reason, SafetyReason::joint_speed) << describe(f.result.safety);
+  EXPECT_LT(f.result.stop_decided_s, 1.0);
+  EXPECT_EQ(f.trace->figures().last().mode, LoopMode::stopped);
+}
+
 TEST(Controllers, EveryVariantRunsTheMediumDummysFlexionAndTwistingBeatsPd) {
   std::map<std::string, const Figures> runs;
   for (const std::string& name : controller_names(models_dir())) {
     const Figures& f =
-        runs.emplace(name, run("medium", kFlexion, name, steady_resistance())).first->second;
+        runs.emplace(name, run("medium", kFlexion, name, steady_resistance(),
+                               published_scheme(name) ? std::optional(without_joint_speed_rule())
+                                                      : std::nullopt))
+            .first->second;
     EXPECT_EQ(f.result.outcome, LoopOutcome::completed)
         << name << ": " << describe(f.result.safety);
     EXPECT_LT(f.sink->max_pad_force_N(), kDefaultForceLimit_N) << name;
@@ -262,9 +292,10 @@ double hold_chattering_true_deg(const TraceSink& trace) {
 // same gains the implicit forms at most halve the holds' dither. (On the default, with switching
 // gains 33 times smaller, both dither at the ADC's and the PI action's floor: docs/results.md.)
 TEST(Controllers, TheImplicitFormsHalveThePublishedSchemesHoldChattering) {
-  const Figures explicit_run = run("medium", kRotationHeld, "twisting-paper", steady_resistance());
-  const Figures implicit_run =
-      run("medium", kRotationHeld, "twisting-paper-implicit", steady_resistance());
+  const Figures explicit_run = run("medium", kRotationHeld, "twisting-paper", steady_resistance(),
+                                   without_joint_speed_rule());
+  const Figures implicit_run = run("medium", kRotationHeld, "twisting-paper-implicit",
+                                   steady_resistance(), without_joint_speed_rule());
   ASSERT_EQ(explicit_run.result.outcome, LoopOutcome::completed);
   ASSERT_EQ(implicit_run.result.outcome, LoopOutcome::completed);
   const double explicit_deg = hold_chattering_true_deg(*explicit_run.trace);
@@ -406,14 +437,18 @@ TEST_P(Guarding, TheSupervisorHandlesAGuardingVolunteer) {
 
   const SafetySettings safety = shipped_safety_settings();
   const double limit_N = kDefaultForceLimit_N;  // the script sets none
+  // The supervisor judges the interaction force: the reading less the attach check's tare (the
+  // straps' preload, docs/safety.md), which is the first tick's reading.
+  ASSERT_FALSE(f.trace->ticks().empty());
+  const PadForces tare_N = f.trace->ticks().front().pad_force_N;
   for (const TickTelemetry& tick : f.trace->ticks()) {
     if (tick.mode == LoopMode::stopped) {
       ASSERT_EQ(tick.duty.cwiseAbs().maxCoeff(), 0.0) << "t = " << tick.t_s;
       continue;
     }
     double worst_N = 0.0;
-    for (double force : tick.pad_force_N)
-      worst_N = std::max(worst_N, std::abs(force));
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      worst_N = std::max(worst_N, std::abs(tick.pad_force_N[p] - tare_N[p]));
     ASSERT_LE(worst_N, safety.force_stop_fraction * limit_N) << "t = " << tick.t_s;
     if (worst_N > safety.force_hold_fraction * limit_N) {
       ASSERT_EQ(tick.mode, LoopMode::paused) << "t = " << tick.t_s << ": " << worst_N << " N";

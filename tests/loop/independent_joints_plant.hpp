@@ -42,6 +42,7 @@ class IndependentJointsPlant final : public SimulatedPlant {
     if (!frozen_) {
       frame_.t_s = t_s_;
       frame_.angle_deg = angle_deg_;
+      frame_.angle_deg += reading_offset_deg_;
       if (corrupt_joint_ < kJointCount)
         frame_.angle_deg[corrupt_joint_] = std::numeric_limits<double>::quiet_NaN();
       frame_.pad_force_N = pad_force_N_;
@@ -93,6 +94,10 @@ class IndependentJointsPlant final : public SimulatedPlant {
   /// The sensor link stops: sense() repeats the last frame and its sequence number.
   void freeze_sensors() { frozen_ = true; }
   void corrupt_reading(std::size_t joint) { corrupt_joint_ = joint; }
+  /// The reading of a joint off its truth by this much (a sensor's flicker, an offset).
+  void offset_reading(std::size_t joint, double offset_deg) {
+    reading_offset_deg_[static_cast<Eigen::Index>(joint)] = offset_deg;
+  }
   void report_fault(PlantFault fault, std::string_view detail) { health_ = {fault, detail}; }
 
   [[nodiscard]] const std::vector<Actuation>& actuations() const { return actuations_; }
@@ -107,6 +112,7 @@ class IndependentJointsPlant final : public SimulatedPlant {
   JointVector velocity_deg_s_ = JointVector::Zero();
   JointVector duty_ = JointVector::Zero();
   PadForces pad_force_N_{};
+  JointVector reading_offset_deg_ = JointVector::Zero();
   double t_s_ = 0.0;
   std::uint32_t sequence_ = 1;
   SensorFrame frame_;

@@ -39,11 +39,16 @@ struct Rig {
         controllers(controller(controller_name, T)),
         supervisor(shipped_safety_settings(), linear_map().limits()) {}
 
-  LoopResult run(const LoopSettings& settings = {}) {
+  /// This plant has no body: its pads read what a test sets, from 0 N, so the attach check is
+  /// off unless a test asks for it.
+  LoopResult run(LoopSettings settings = {}) {
+    settings.attach_check = check_attach;
     const LoopParts parts{plan,        references, plant, &plant,  model,
                           controllers, supervisor, sink,  commands};
     return run_therapy(parts, settings);
   }
+
+  bool check_attach = false;
 
   Plan plan;
   ReferenceTrajectory references;
@@ -102,10 +107,14 @@ struct ReferenceSteps {
   double position_deg = 0.0;
   double velocity_deg_s = 0.0;
 };
-ReferenceSteps largest_reference_steps(const TraceSink& sink) {
+ReferenceSteps largest_reference_steps(const TraceSink& sink, bool powered_only = false) {
   ReferenceSteps steps;
   const auto& ticks = sink.ticks();
   for (std::size_t k = 1; k < ticks.size(); ++k) {
+    // Without power nothing is commanded: the reference shows where the orthosis is.
+    if (powered_only &&
+        (ticks[k].mode == LoopMode::stopped || ticks[k - 1].mode == LoopMode::stopped))
+      continue;
     steps.position_deg =
         std::max(steps.position_deg, inf_norm(ticks[k].reference_deg - ticks[k - 1].reference_deg));
     steps.velocity_deg_s = std::max(
@@ -113,6 +122,10 @@ ReferenceSteps largest_reference_steps(const TraceSink& sink) {
         inf_norm(ticks[k].reference_velocity_deg_s - ticks[k - 1].reference_velocity_deg_s));
   }
   return steps;
+}
+
+ReferenceSteps largest_powered_reference_steps(const TraceSink& sink) {
+  return largest_reference_steps(sink, true);
 }
 
 /// What a smooth slow-down allows per tick: the plan's own θ̈*·T plus θ̇*·ṙ·T with the
@@ -159,12 +172,13 @@ TEST(LoopBehaviour, APlanRunsToItsEndAndTheDriveIsCut) {
   EXPECT_EQ(result.pace.overruns, 0u);
   EXPECT_EQ(result.pace.max_jitter_s, 0.0);
 
-  // Events: start, the four segments in order, complete; nothing else.
+  // Events: start, attach, the four segments in order, complete; nothing else.
   const auto& events = rig.sink.events();
-  ASSERT_EQ(events.size(), 6u);
+  ASSERT_EQ(events.size(), 7u);
   EXPECT_EQ(events.front().kind, LoopEventKind::start);
+  EXPECT_EQ(events[1].kind, LoopEventKind::attach);
   for (std::size_t i = 0; i < 4; ++i) {
-    const auto& e = events[1 + i];
+    const auto& e = events[2 + i];
     EXPECT_EQ(e.kind, LoopEventKind::segment);
     // Plan time is a sum of ticks: a segment's start may be seen one tick late.
     EXPECT_NEAR(e.t_s, rig.plan.segments[i].start_s, 1.5 * T) << i;
@@ -238,7 +252,7 @@ TEST(LoopBehaviour, APauseSlowsThePlanToAHaltWithoutAJumpAndResumes) {
   expect_held(rig.sink, resume_s - 1.0, resume_s, halted_at);
 
   // Smooth: no step of the reference larger than the slowed plan itself allows.
-  const ReferenceSteps steps = largest_reference_steps(rig.sink);
+  const ReferenceSteps steps = largest_powered_reference_steps(rig.sink);
   const ReferenceSteps bounds = smooth_bounds(rig.references, settings.ramp_s);
   EXPECT_LE(steps.position_deg, bounds.position_deg);
   EXPECT_LE(steps.velocity_deg_s, bounds.velocity_deg_s);
@@ -250,17 +264,23 @@ TEST(LoopBehaviour, AControlledStopSlowsToRestAlongThePathThenCutsTheDrive) {
   rig.sink.at(stop_s, [&] { rig.commands.stop(); });
   const LoopSettings settings;
   const LoopResult result = rig.run(settings);
+  const SafetySettings safety = shipped_safety_settings();
 
   EXPECT_EQ(result.outcome, LoopOutcome::stopped);
   EXPECT_FALSE(result.emergency);
-  // Half a ramp of plan time after the request: stopped along the first movement's path.
-  EXPECT_NEAR(result.plan_time_s, stop_s + T + settings.ramp_s / 2, 2 * T);
+  EXPECT_EQ(result.stop_category, StopCategory::category_1);
+  // Half a stop ramp of plan time after the request: stopped along the first movement's path.
+  EXPECT_NEAR(result.plan_time_s, stop_s + T + safety.protective_stop_s / 2, 2 * T);
 
   const auto stops = rig.sink.events(LoopEventKind::stop);
-  ASSERT_EQ(stops.size(), 2u);  // "slowing to rest", then "at rest: drive cut"
+  ASSERT_EQ(stops.size(), 1u);  // "slowing to rest", then power_off: "at rest: drive cut"
   EXPECT_NEAR(stops[0].t_s, stop_s + T, T / 2);
-  const double cut_s = stops[1].t_s;
-  EXPECT_NEAR(cut_s, stop_s + T + settings.ramp_s + settings.hold_before_cut_s, 3 * T);
+  const auto cuts = rig.sink.events(LoopEventKind::power_off);
+  ASSERT_EQ(cuts.size(), 1u);
+  const double cut_s = cuts[0].t_s;
+  // Category 1 within its stated time: at rest after protective_stop_s, power off after the hold.
+  EXPECT_NEAR(cut_s, stop_s + T + safety.protective_stop_s + safety.protective_hold_s, 3 * T);
+  EXPECT_NEAR(result.power_off_s, cut_s, 1e-9);
   EXPECT_NEAR(result.duration_s, cut_s + tail_s(settings), 1.5 * T);
   EXPECT_FALSE(rig.sink.figures().has_event(LoopEventKind::complete));
 
@@ -273,15 +293,15 @@ TEST(LoopBehaviour, AControlledStopSlowsToRestAlongThePathThenCutsTheDrive) {
   // Before the cut the orthosis is at rest where the reference stopped, inside the first
   // movement; after it, it stays there.
   const TickTelemetry& at_cut = ticks[rig.sink.tick_at(cut_s) - 1];
-  expect_held(rig.sink, cut_s - settings.hold_before_cut_s, cut_s, at_cut.reference_deg);
+  expect_held(rig.sink, cut_s - safety.protective_hold_s + 0.1, cut_s, at_cut.reference_deg);
   EXPECT_LT(inf_norm(rig.plant.truth().angle_deg - at_cut.reference_deg), 0.05);
   EXPECT_EQ(at_cut.segment, 0);
   const JointVector goal = rig.references.segment_end_deg(0);
   EXPECT_GT(inf_norm(at_cut.reference_deg), 0.2 * inf_norm(goal));
   EXPECT_LT(inf_norm(at_cut.reference_deg), 0.9 * inf_norm(goal));
 
-  const ReferenceSteps steps = largest_reference_steps(rig.sink);
-  const ReferenceSteps bounds = smooth_bounds(rig.references, settings.ramp_s);
+  const ReferenceSteps steps = largest_powered_reference_steps(rig.sink);
+  const ReferenceSteps bounds = smooth_bounds(rig.references, safety.protective_stop_s);
   EXPECT_LE(steps.position_deg, bounds.position_deg);
   EXPECT_LE(steps.velocity_deg_s, bounds.velocity_deg_s);
 }
@@ -329,7 +349,7 @@ TEST(LoopBehaviour, APadForceAboveItsLimitHoldsThePlanUntilItFallsBelowTheResume
   for (std::size_t k = rig.sink.tick_at(2.0 + T); k < rig.sink.tick_at(4.0 + T + settings.ramp_s);
        ++k)
     ASSERT_EQ(ticks[k].mode, LoopMode::paused) << "t = " << ticks[k].t_s;
-  const ReferenceSteps steps = largest_reference_steps(rig.sink);
+  const ReferenceSteps steps = largest_powered_reference_steps(rig.sink);
   EXPECT_LE(steps.velocity_deg_s, smooth_bounds(rig.references, settings.ramp_s).velocity_deg_s);
 }
 
@@ -342,6 +362,25 @@ TEST(LoopBehaviour, TheScriptsOwnForceLimitIsTheOneHeld) {
   ASSERT_EQ(holds.size(), 1u);
   EXPECT_NE(holds[0].message.find("limit 30.0 N"), std::string::npos) << holds[0].message;
   EXPECT_EQ(rig.sink.events(LoopEventKind::force_release).size(), 1u);
+}
+
+/// A category 1 stop decided at decided_s: decelerating (powered) within protective_stop_s (at
+/// once if the plan was already held), held protective_hold_s, then the drive cut; the record
+/// goes on for the tail.
+void expect_protective_stop(Rig& rig, const LoopResult& result, double decided_s) {
+  const SafetySettings safety = shipped_safety_settings();
+  EXPECT_EQ(result.stop_category, StopCategory::category_1);
+  EXPECT_NEAR(result.stop_decided_s, decided_s, T / 2);
+  const auto cuts = rig.sink.events(LoopEventKind::power_off);
+  ASSERT_EQ(cuts.size(), 1u);
+  EXPECT_GE(cuts[0].t_s, decided_s + safety.protective_hold_s - T / 2);
+  EXPECT_LE(cuts[0].t_s, decided_s + safety.protective_stop_s + safety.protective_hold_s + 3 * T);
+  const auto& ticks = rig.sink.ticks();
+  for (std::size_t k = rig.sink.tick_at(decided_s); k < rig.sink.tick_at(cuts[0].t_s); ++k)
+    ASSERT_EQ(ticks[k].mode, LoopMode::stopping) << "t = " << ticks[k].t_s;
+  expect_stopped_from(rig.sink, cuts[0].t_s);
+  expect_drive_cut_from(rig.plant, cuts[0].t_s);
+  EXPECT_NEAR(result.duration_s, cuts[0].t_s + tail_s(), 1.5 * T);
 }
 
 TEST(LoopBehaviour, AForceHoldThatLastsTooLongStopsTheTherapy) {
@@ -361,8 +400,10 @@ TEST(LoopBehaviour, AForceHoldThatLastsTooLongStopsTheTherapy) {
                                   "therapy resumes only once every pad is below"),
             std::string::npos)
       << stops[0].message;
-  expect_stopped_from(rig.sink, stops[0].t_s);
-  expect_drive_cut_from(rig.plant, stops[0].t_s);
+  EXPECT_NE(stops[0].message.find("category 1 protective stop (force_hold_expired)"),
+            std::string::npos)
+      << stops[0].message;
+  expect_protective_stop(rig, result, stops[0].t_s);
 }
 
 TEST(LoopBehaviour, APadForceFarAboveItsLimitStopsTheTherapyAtOnce) {
@@ -380,15 +421,39 @@ TEST(LoopBehaviour, APadForceFarAboveItsLimitStopsTheTherapyAtOnce) {
   ASSERT_EQ(stops.size(), 1u);
   EXPECT_NEAR(stops[0].t_s, 2.0 + T, T / 2);
   EXPECT_NE(stops[0].message.find("pad 6 (hip_right)"), std::string::npos) << stops[0].message;
-  expect_stopped_from(rig.sink, 2.0 + T);
-  expect_drive_cut_from(rig.plant, 2.0 + T);
-  EXPECT_NEAR(result.duration_s, 2.0 + T + tail_s(), 1.5 * T);
+  expect_protective_stop(rig, result, 2.0 + T);
 }
 
-TEST(LoopBehaviour, ABlockedJointTripsTheTrackingErrorStop) {
+TEST(LoopBehaviour, ABlockedJointWithANoiseFreeSensorIsCaughtAsStuckLongBeforeItsErrorBound) {
+  // This plant's sensors have no noise: a blocked joint's reading does not change at all, which
+  // is what a stuck potentiometer does. Either way the joint cannot be controlled: category 0,
+  // once the reference has moved stuck_travel_deg (a 5 deg tracking error would take longer).
   Rig rig("rotation left 15 deg in 6 s\nneutral in 6 s\n");  // alpha5 turns 1° per degree
   const std::size_t alpha5 = column_joint_index(5);
   rig.plant.block_joint(alpha5);
+  const LoopResult result = rig.run();
+  const SafetySettings safety = shipped_safety_settings();
+
+  EXPECT_EQ(result.outcome, LoopOutcome::fault);
+  EXPECT_EQ(result.safety.reason, SafetyReason::sensor_stuck);
+  EXPECT_EQ(result.safety.index, alpha5);
+  EXPECT_GT(result.safety.value, safety.stuck_travel_deg);
+  EXPECT_LT(result.safety.value, safety.stuck_travel_deg + 0.1);  // caught as it crossed
+  const auto faults = rig.sink.events(LoopEventKind::fault);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_NE(faults[0].message.find("alpha5"), std::string::npos) << faults[0].message;
+  expect_stopped_from(rig.sink, faults[0].t_s);
+  expect_drive_cut_from(rig.plant, faults[0].t_s);
+}
+
+TEST(LoopBehaviour, ABlockedJointWhoseSensorFlickersTripsTheTrackingErrorStop) {
+  Rig rig("rotation left 15 deg in 6 s\nneutral in 6 s\n");
+  const std::size_t alpha5 = column_joint_index(5);
+  rig.plant.block_joint(alpha5);
+  // One ADC step of flicker every few ticks, as a live potentiometer's noise gives.
+  for (int k = 0; k < 1200; k += 3)
+    rig.sink.at(k * T,
+                [&rig, alpha5, k] { rig.plant.offset_reading(alpha5, (k / 3) % 2 ? 0.1 : 0.0); });
   const LoopResult result = rig.run();
   const SafetySettings safety = shipped_safety_settings();
 
@@ -397,13 +462,11 @@ TEST(LoopBehaviour, ABlockedJointTripsTheTrackingErrorStop) {
   EXPECT_EQ(result.safety.index, alpha5);
   EXPECT_GT(result.safety.value, safety.max_tracking_error_deg);
   EXPECT_LT(result.safety.value, safety.max_tracking_error_deg + 0.5);  // caught as it crossed
-  EXPECT_DOUBLE_EQ(result.safety.limit, safety.max_tracking_error_deg);
   const auto stops = rig.sink.events(LoopEventKind::safety_stop);
   ASSERT_EQ(stops.size(), 1u);
   EXPECT_NE(stops[0].message.find("alpha5"), std::string::npos) << stops[0].message;
   EXPECT_LT(stops[0].t_s, 6.0);
-  expect_stopped_from(rig.sink, stops[0].t_s);
-  expect_drive_cut_from(rig.plant, stops[0].t_s);
+  expect_protective_stop(rig, result, stops[0].t_s);
 }
 
 /// A fault: the drive cut in the tick that finds it, the outcome `fault`, the reason given.
@@ -486,9 +549,10 @@ TEST(LoopBehaviour, AnOperatorOnAnotherThreadStopsARealTimeTherapy) {
 
   EXPECT_EQ(result.outcome, LoopOutcome::stopped);
   EXPECT_LT(result.plan_time_s, rig.references.end_s());
-  const auto stops = rig.sink.events(LoopEventKind::stop);
-  ASSERT_EQ(stops.size(), 2u);
-  expect_drive_cut_from(rig.plant, stops[1].t_s);
+  ASSERT_EQ(rig.sink.events(LoopEventKind::stop).size(), 1u);
+  const auto cuts = rig.sink.events(LoopEventKind::power_off);
+  ASSERT_EQ(cuts.size(), 1u);
+  expect_drive_cut_from(rig.plant, cuts[0].t_s);
 }
 
 TEST(Pacer, ATickThatOverrunsIsCountedAndTheNextOnesWakeLate) {

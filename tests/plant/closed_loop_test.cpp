@@ -220,7 +220,11 @@ TEST(ClosedLoop, TheSensorsReportTheTruthWithinTheirResolution) {
         << kJointNames[j];  // about ±2 ADC steps of noise, quantization and filter lag
   for (std::size_t p = 0; p < kPadCount; ++p) {
     EXPECT_NEAR(frame.pad_force_N[p], plant->pads()[p].normal_N, 1.5) << pad_name(p);
-    EXPECT_LE(std::abs(plant->pads()[p].normal_N), truth.pad_force_N[p] + 1e-12);
+    // The cell reads the spring's normal component plus the strap's preload (docs/plant.md,
+    // "Strapping"); the spring's part is never more than the whole force.
+    EXPECT_LE(std::abs(plant->pads()[p].normal_N - options.strap_preload_N),
+              truth.pad_force_N[p] + 1e-12)
+        << pad_name(p);
   }
 }
 

@@ -97,11 +97,14 @@ TEST_F(SupervisorTest, StopsOnALargeTrackingError) {
   EXPECT_NE(describe(a).find("alpha3"), std::string::npos);
 }
 
-TEST_F(SupervisorTest, StopsOnAReadingBeyondTheMechanicalLimit) {
-  frame_.angle_deg[3] = 31.5;
+TEST_F(SupervisorTest, AReadingBeyondTheMechanicalLimitIsACategory0Fault) {
+  frame_.angle_deg[3] = 31.0;  // at the limit plus the margin: still believed
   reference_[3] = 29.0;
+  EXPECT_EQ(tick().action, SafetyAction::proceed);
+  frame_.angle_deg[3] = 31.05;  // a joint cannot pass its stop: the potentiometer lies
   const SafetyAssessment a = tick();
-  EXPECT_EQ(a.action, SafetyAction::stop);
+  EXPECT_EQ(a.action, SafetyAction::fault);
+  EXPECT_EQ(stop_category(a.action), StopCategory::category_0);
   EXPECT_EQ(a.reason, SafetyReason::joint_range);
 }
 
