@@ -367,7 +367,9 @@ TEST(Controllers, ADisplacedStartConvergesToTheReference) {
   auto simulation = require(Simulation::prepare(plan, pad_map(), spec), "simulation");
   TraceSink trace;
   OperatorCommands commands;
-  const LoopResult result = simulation->run(trace, commands, LoopSettings{});
+  LoopSettings settings;
+  settings.attach_check = false;  // the free orthosis's pads touch nothing
+  const LoopResult result = simulation->run(trace, commands, settings);
   ASSERT_EQ(result.outcome, LoopOutcome::completed) << describe(result.safety);
   ASSERT_FALSE(trace.ticks().empty());
   const TickTelemetry& first = trace.ticks().front();
