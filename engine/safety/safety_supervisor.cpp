@@ -300,6 +300,7 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
   if (fresh) {
     history_[history_next_] = frame.angle_deg;
     history_t_s_[history_next_] = frame.t_s;
+    history_reference_[history_next_] = in.reference_deg;
     history_next_ = (history_next_ + 1) % kHistory;
     history_count_ = std::min(history_count_ + 1, kHistory);
   }
@@ -329,8 +330,14 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
     if (speed_rule_)
       for (std::size_t j = 0; j < kJointCount; ++j) {
         const auto i = static_cast<Eigen::Index>(j);
+        // A joint closing an error it had at the window's start may move as fast as closing it
+        // within the window takes (a displaced start, a restart): a runaway moves away from
+        // its reference and gets no such allowance.
+        const double behind_deg = history_reference_[oldest][i] - history_[oldest][i];
+        const double closing_deg_s =
+            behind_deg * rate[i] > 0.0 ? std::abs(behind_deg) / span_s : 0.0;
         const double most = settings_.joint_speed_factor * planned_speed_deg_s_[i] +
-                            settings_.joint_speed_margin_deg_s;
+                            settings_.joint_speed_margin_deg_s + closing_deg_s;
         if (std::abs(rate[i]) > most)
           return {SafetyAction::stop, SafetyReason::joint_speed, j, std::abs(rate[i]), most};
       }

@@ -177,7 +177,8 @@ class SafetySupervisor {
   bool seen_frame_ = false;
   // Readings of the last kHistory new frames (a ring), for speeds and jumps.
   std::array<JointVector, kHistory> history_{};
-  std::array<double, kHistory> history_t_s_{};  ///< each reading's own time stamp
+  std::array<double, kHistory> history_t_s_{};             ///< each reading's own time stamp
+  std::array<JointVector, kHistory> history_reference_{};  ///< the reference at each reading
   std::size_t history_count_ = 0;
   std::size_t history_next_ = 0;
   // Stuck: the reading when it last changed, and the reference travel since.

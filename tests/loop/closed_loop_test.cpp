@@ -207,11 +207,12 @@ INSTANTIATE_TEST_SUITE_P(
 
 // ---- the other controller variants ------------------------------------------------------------
 
-/// The shipped thresholds without the joint speed rule: for studies of the published scheme,
+/// The shipped thresholds without the joint and trunk speed rules: for studies of the published scheme,
 /// whose limit cycle the rule stops within a second (the test below), not for therapies.
-SafetySettings without_joint_speed_rule() {
+SafetySettings without_speed_rules() {
   SafetySettings s = shipped_safety_settings();
   s.joint_speed_margin_deg_s = 1e3;
+  s.trunk_speed_factor = 1e3;
   return s;
 }
 
@@ -235,7 +236,7 @@ TEST(Controllers, EveryVariantRunsTheMediumDummysFlexionAndTwistingBeatsPd) {
   for (const std::string& name : controller_names(models_dir())) {
     const Figures& f =
         runs.emplace(name, run("medium", kFlexion, name, steady_resistance(),
-                               published_scheme(name) ? std::optional(without_joint_speed_rule())
+                               published_scheme(name) ? std::optional(without_speed_rules())
                                                       : std::nullopt))
             .first->second;
     EXPECT_EQ(f.result.outcome, LoopOutcome::completed)
@@ -293,9 +294,9 @@ double hold_chattering_true_deg(const TraceSink& trace) {
 // gains 33 times smaller, both dither at the ADC's and the PI action's floor: docs/results.md.)
 TEST(Controllers, TheImplicitFormsHalveThePublishedSchemesHoldChattering) {
   const Figures explicit_run = run("medium", kRotationHeld, "twisting-paper", steady_resistance(),
-                                   without_joint_speed_rule());
+                                   without_speed_rules());
   const Figures implicit_run = run("medium", kRotationHeld, "twisting-paper-implicit",
-                                   steady_resistance(), without_joint_speed_rule());
+                                   steady_resistance(), without_speed_rules());
   ASSERT_EQ(explicit_run.result.outcome, LoopOutcome::completed);
   ASSERT_EQ(implicit_run.result.outcome, LoopOutcome::completed);
   const double explicit_deg = hold_chattering_true_deg(*explicit_run.trace);
@@ -364,6 +365,9 @@ TEST(Controllers, ADisplacedStartConvergesToTheReference) {
   spec.body = "none";
   spec.plant = steady_resistance();
   spec.initial_error_deg = 3.0;
+  // A study of the controller: from 3° off it overshoots by about 1.3° within 0.2 s (21.5 deg/s
+  // on theta21, the trunk's flexion at 20.5 deg/s), which the speed rules stop as a runaway.
+  spec.safety = without_speed_rules();
   auto simulation = require(Simulation::prepare(plan, pad_map(), spec), "simulation");
   TraceSink trace;
   OperatorCommands commands;

@@ -1,6 +1,7 @@
 // The supervisor's newer rules on synthetic frames: each rule, its boundary and its persistence
 // (plausibility of the potentiometers, speeds, saturation, the pads' contact, the attach check
 // and its tare, the ISO/TS 15066 ceiling).
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include "engine/safety/safety_supervisor.hpp"
@@ -112,6 +113,32 @@ TEST_F(RulesTest, AJointFasterThanItsPlanAllowsIsAProtectiveStop) {
   EXPECT_EQ(a.index, 2u);
   // Seen within the measuring window.
   EXPECT_LE(at, static_cast<int>(settings_.speed_window_s / T));
+}
+
+// A joint that starts 3° off its (still) reference and closes the error in 0.25 s moves at
+// 12 deg/s, beyond the 5 deg/s a still joint may: closing its own error is not a runaway. The
+// same speed away from the reference is one.
+TEST_F(RulesTest, AJointClosingItsErrorMayMoveFasterThanOneRunningAway) {
+  supervisor_.set_planned_joint_speeds(JointVector::Zero());
+  const double speed_deg_s = 12.0;
+  ASSERT_GT(speed_deg_s, settings_.joint_speed_margin_deg_s);
+  frame_.angle_deg[4] = 3.0;  // the reference stays at 0
+  for (int k = 0; k < 40; ++k) {
+    ASSERT_EQ(tick().action, SafetyAction::proceed) << "settling, tick " << k;
+  }
+  for (int k = 0; frame_.angle_deg[4] > 0.0; ++k) {
+    frame_.angle_deg[4] = std::max(0.0, frame_.angle_deg[4] - speed_deg_s * T);
+    ASSERT_EQ(tick().action, SafetyAction::proceed) << "closing, tick " << k;
+  }
+  for (int k = 0; k < 60; ++k) ASSERT_EQ(tick().action, SafetyAction::proceed) << k;
+  SafetyAssessment a;
+  for (int k = 0; k < 30 && a.action == SafetyAction::proceed; ++k) {
+    frame_.angle_deg[4] += speed_deg_s * T;  // away: below the tracking rule's 5° throughout
+    a = tick();
+  }
+  EXPECT_EQ(a.action, SafetyAction::stop);
+  EXPECT_EQ(a.reason, SafetyReason::joint_speed);
+  EXPECT_EQ(a.index, 4u);
 }
 
 TEST_F(RulesTest, ATrunkFasterThanTheSegmentsSpeedLimitIsAProtectiveStop) {
