@@ -6,6 +6,7 @@ add_library(dorsa_engine_trajectory STATIC
   joint_path_table.cpp
   reference_trajectory.cpp
   reference_csv.cpp
+  posture_jacobian.cpp
 )
 target_include_directories(dorsa_engine_trajectory PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_trajectory

@@ -6,6 +6,7 @@ dorsa_add_test(trajectory_tests
     joint_path_table_test.cpp
     reference_trajectory_test.cpp
     reference_csv_test.cpp
+    posture_jacobian_test.cpp
   LIBS dorsa_engine_trajectory rapidcheck rapidcheck_gtest fmt::fmt)
 
 # `dorsa plan` end to end: runs the built binary.
