@@ -174,7 +174,10 @@ bool PreparedRun::start_recording(std::ostream& err) {
                                          ? sessions::default_sessions_root()
                                          : std::filesystem::path(options_.sessions_root);
   if (const sessions::Status s = sessions::SessionRecorder::create(
-          root, info, sessions::standard_columns({.simulation_truth = true}), {}, recorder_);
+          root, info,
+          sessions::standard_columns({.simulation_truth = true,
+                                      .shear_cells = sim.plant().sensor_settings().pad_three_axis}),
+          {}, recorder_);
       !s.ok()) {
     err << "dorsa: cannot record the session under '" << root.string() << "': " << s.error << '\n';
     return false;

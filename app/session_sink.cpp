@@ -30,6 +30,10 @@ double tick_value(const engine::TickTelemetry& tick, sessions::StandardColumn gr
       return tick.duty[e];
     case C::pad_N:
       return tick.pad_force_N[e];
+    case C::pad_shear_x_N:
+      return tick.pad_shear_x_N[e];
+    case C::pad_shear_y_N:
+      return tick.pad_shear_y_N[e];
     case C::plan_deg:
       return tick.planned[kTrunkAxes[e]];
     case C::term_duty:
@@ -54,13 +58,15 @@ SessionSink::SessionSink(sessions::SessionRecorder& recorder)
   for (const sessions::StandardColumnInfo& group : sessions::kStandardColumns) {
     const auto slots = ids.of(group.value);
     for (std::size_t e = 0; e < slots.size(); ++e)
-      if (slots[e]) columns_.push_back({*slots[e], group.value, e, group.simulation_truth});
+      if (slots[e]) columns_.push_back({*slots[e], group.value, e, group.source});
   }
 }
 
 void SessionSink::record(const engine::TickTelemetry& tick) noexcept {
   for (const Filled& c : columns_)
-    if (tick.has_truth || !c.truth) record_.set(c.column, tick_value(tick, c.group, c.element));
+    if (recorded(c.source,
+                 {.simulation_truth = tick.has_truth, .shear_cells = tick.pad_shear_sensed}))
+      record_.set(c.column, tick_value(tick, c.group, c.element));
   recorder_.push(record_);  // a full ring drops the record; the recorder counts and logs it
 }
 

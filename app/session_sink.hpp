@@ -24,7 +24,7 @@ class SessionSink final : public engine::TelemetrySink {
     std::size_t column;
     sessions::StandardColumn group;
     std::size_t element;
-    bool truth;  ///< left as it was (NaN) on a tick without the plant's truth
+    sessions::ColumnSource source;  ///< recorded only on a tick of a plant that has it
   };
   sessions::SessionRecorder& recorder_;
   sessions::Record record_;

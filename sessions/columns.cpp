@@ -85,9 +85,9 @@ std::vector<Column> standard_columns(ColumnOptions options) {
     std::size_t end = g + 1;
     if (first.span == ColumnSpan::joint)
       while (end < kStandardColumns.size() && kStandardColumns[end].span == ColumnSpan::joint &&
-             kStandardColumns[end].simulation_truth == first.simulation_truth)
+             kStandardColumns[end].source == first.source)
         ++end;
-    if (!first.simulation_truth || options.simulation_truth) {
+    if (recorded(first.source, options)) {
       for (std::size_t e = 0; e < span_size(first.span); ++e)
         for (std::size_t k = g; k < end; ++k)
           columns.push_back(column(kStandardColumns[k], e));
@@ -119,6 +119,10 @@ std::span<StandardColumnIds::Id> StandardColumnIds::of(StandardColumn group) {
       return duty;
     case StandardColumn::pad_N:
       return pad_N;
+    case StandardColumn::pad_shear_x_N:
+      return pad_shear_x_N;
+    case StandardColumn::pad_shear_y_N:
+      return pad_shear_y_N;
     case StandardColumn::plan_deg:
       return plan_deg;
     case StandardColumn::term_duty:

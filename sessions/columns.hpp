@@ -120,7 +120,27 @@ using dorsa::mode_name;
 /// Which optional groups the standard columns include.
 struct ColumnOptions {
   bool simulation_truth = false;  ///< true_*, true_pad*, trunk_*: only a simulated plant has them
+  bool shear_cells = false;       ///< pad*_shear_*: only three-axis pad cells read them
 };
+
+/// Which plants record a group of columns.
+enum class ColumnSource : std::uint8_t {
+  every_plant,
+  simulation_truth,  ///< the simulator's truth (ColumnOptions::simulation_truth)
+  shear_cells,       ///< three-axis pad cells (ColumnOptions::shear_cells)
+};
+
+constexpr bool recorded(ColumnSource source, ColumnOptions options) {
+  switch (source) {
+    case ColumnSource::every_plant:
+      return true;
+    case ColumnSource::simulation_truth:
+      return options.simulation_truth;
+    case ColumnSource::shear_cells:
+      return options.shear_cells;
+  }
+  return false;
+}
 
 /// The standard telemetry columns come in groups: one column, or one per joint, pad or trunk axis.
 enum class StandardColumn : std::uint8_t {
@@ -134,6 +154,8 @@ enum class StandardColumn : std::uint8_t {
   vel_est_deg_s,
   duty,
   pad_N,
+  pad_shear_x_N,
+  pad_shear_y_N,
   plan_deg,
   term_duty,
   true_deg,
@@ -153,7 +175,7 @@ struct StandardColumnInfo {
   ColumnSpan span;
   ColumnType type;
   std::string_view unit;
-  bool simulation_truth;  ///< only a simulated plant records it
+  ColumnSource source;
 };
 
 /// Add a new standard column here (and to the enum): its names, type and unit in every session,
@@ -163,38 +185,43 @@ struct StandardColumnInfo {
 /// …, then theta12). Order is the files' column order; readers go by name, never position.
 inline constexpr std::array kStandardColumns{
     StandardColumnInfo{StandardColumn::t_s, "t_s", "t_s", "", ColumnSpan::one, ColumnType::f64, "s",
-                       false},
+                       ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::segment, "segment", "segment", "", ColumnSpan::one,
-                       ColumnType::i32, "", false},
+                       ColumnType::i32, "", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::mode, "mode", "mode", "", ColumnSpan::one, ColumnType::i32,
-                       "", false},
+                       "", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::hold, "hold", "hold", "", ColumnSpan::one, ColumnType::i32,
-                       "", false},
+                       "", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::ref_deg, "ref_deg", "ref_", "_deg", ColumnSpan::joint,
-                       ColumnType::f32, "deg", false},
+                       ColumnType::f32, "deg", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::ref_vel_deg_s, "ref_vel_deg_s", "ref_vel_", "_deg_s",
-                       ColumnSpan::joint, ColumnType::f32, "deg/s", false},
+                       ColumnSpan::joint, ColumnType::f32, "deg/s", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::meas_deg, "meas_deg", "meas_", "_deg", ColumnSpan::joint,
-                       ColumnType::f32, "deg", false},
+                       ColumnType::f32, "deg", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::vel_est_deg_s, "vel_est_deg_s", "vel_est_", "_deg_s",
-                       ColumnSpan::joint, ColumnType::f32, "deg/s", false},
+                       ColumnSpan::joint, ColumnType::f32, "deg/s", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::duty, "duty", "duty_", "", ColumnSpan::joint,
-                       ColumnType::f32, "", false},
+                       ColumnType::f32, "", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::pad_N, "pad_N", "pad", "_N", ColumnSpan::pad,
-                       ColumnType::f32, "N", false},
+                       ColumnType::f32, "N", ColumnSource::every_plant},
+    // The shear a three-axis cell reads in the pad's plane, raw as pad*_N is (docs/force.md).
+    StandardColumnInfo{StandardColumn::pad_shear_x_N, "pad_shear_x_N", "pad", "_shear_x_N",
+                       ColumnSpan::pad, ColumnType::f32, "N", ColumnSource::shear_cells},
+    StandardColumnInfo{StandardColumn::pad_shear_y_N, "pad_shear_y_N", "pad", "_shear_y_N",
+                       ColumnSpan::pad, ColumnType::f32, "N", ColumnSource::shear_cells},
     StandardColumnInfo{StandardColumn::plan_deg, "plan_deg", "plan_", "_deg", ColumnSpan::axis,
-                       ColumnType::f32, "deg", false},
+                       ColumnType::f32, "deg", ColumnSource::every_plant},
     // Σ_j |duty| of one part of the law (docs/control.md, "Term shares").
     StandardColumnInfo{StandardColumn::term_duty, "term_duty", "term_", "_duty", ColumnSpan::term,
-                       ColumnType::f32, "", false},
+                       ColumnType::f32, "", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::true_deg, "true_deg", "true_", "_deg", ColumnSpan::joint,
-                       ColumnType::f32, "deg", true},
+                       ColumnType::f32, "deg", ColumnSource::simulation_truth},
     StandardColumnInfo{StandardColumn::true_vel_deg_s, "true_vel_deg_s", "true_vel_", "_deg_s",
-                       ColumnSpan::joint, ColumnType::f32, "deg/s", true},
+                       ColumnSpan::joint, ColumnType::f32, "deg/s", ColumnSource::simulation_truth},
     StandardColumnInfo{StandardColumn::true_pad_N, "true_pad_N", "true_pad", "_N", ColumnSpan::pad,
-                       ColumnType::f32, "N", true},
+                       ColumnType::f32, "N", ColumnSource::simulation_truth},
     StandardColumnInfo{StandardColumn::trunk_deg, "trunk_deg", "trunk_", "_deg", ColumnSpan::axis,
-                       ColumnType::f32, "deg", true},
+                       ColumnType::f32, "deg", ColumnSource::simulation_truth},
 };
 static_assert(is_enum_table(kStandardColumns), "kStandardColumns: one row per StandardColumn");
 
@@ -229,7 +256,7 @@ struct StandardColumnIds {
 
   Id t_s, segment, mode, hold;
   PerJoint ref_deg, ref_vel_deg_s, meas_deg, vel_est_deg_s, duty;
-  PerPad pad_N;
+  PerPad pad_N, pad_shear_x_N, pad_shear_y_N;
   PerAxis plan_deg;
   PerJoint true_deg, true_vel_deg_s;
   PerPad true_pad_N;

@@ -57,6 +57,7 @@ class Simulation {
   [[nodiscard]] const ReferenceTrajectory& references() const { return references_; }
   [[nodiscard]] const ControllerSet& controllers() const { return controllers_; }
   [[nodiscard]] SimulatedOrthosis& plant() { return *plant_; }
+  [[nodiscard]] const SimulatedOrthosis& plant() const { return *plant_; }
   [[nodiscard]] const SafetySettings& safety() const { return safety_; }
   [[nodiscard]] const SimulationSpec& spec() const { return spec_; }
   [[nodiscard]] const JointLimits& joint_limits() const { return machine_.range; }

@@ -36,6 +36,9 @@ struct TickTelemetry {
   /// Σ_j |duty| of each part of the law, kControlTerms order (dsl/plan/control_term.hpp).
   PerControlTerm term_duty{};
   PadForces pad_force_N{};
+  bool pad_shear_sensed = false;  ///< three-axis cells: the shear columns are readings
+  PadForces pad_shear_x_N{};
+  PadForces pad_shear_y_N{};
   TrunkPosture planned;
   bool has_truth = false;  ///< simulation: `truth` is the plant's real state
   PlantTruth truth;

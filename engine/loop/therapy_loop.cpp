@@ -350,6 +350,9 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.duty = control.duty;
     tick.term_duty = control.abs_term_duty;
     tick.pad_force_N = frame.pad_force_N;
+    tick.pad_shear_sensed = frame.pad_shear_sensed;
+    tick.pad_shear_x_N = frame.pad_shear_x_N;
+    tick.pad_shear_y_N = frame.pad_shear_y_N;
     tick.planned = reference.posture;
     if (parts.truth != nullptr) tick.truth = parts.truth->truth();
     parts.sink.record(tick);

@@ -18,12 +18,24 @@
 namespace dorsa::engine {
 
 /// What the sensors deliver at one instant: potentiometer angles after the ADC and the 25 Hz
-/// filters of §3.2, and the pressure sensors at the six pads.
+/// filters of §3.2, and the force cells at the six pads. The prototype's cells read the force
+/// along the skin's normal only; three-axis cells (the multi-directional load cells of §2.2) also
+/// read the shear in the pad's plane, along the pad's own x and y axes (docs/force.md).
 struct SensorFrame {
   double t_s = 0.0;
   JointVector angle_deg = JointVector::Zero();
-  PadForces pad_force_N{};
-  std::uint32_t sequence = 0;  ///< increments with every new frame; a stale frame repeats it
+  PadForces pad_force_N{};  ///< normal: + the pad presses on the body
+  PadForces pad_shear_x_N{};
+  PadForces pad_shear_y_N{};
+  bool pad_shear_sensed = false;  ///< three-axis cells: the two shear channels are readings
+  std::uint32_t sequence = 0;     ///< increments with every new frame; a stale frame repeats it
+};
+
+/// The force each pad's cell is loaded with, in its own axes (before the measurement chain).
+struct PadCellForces {
+  PadForces normal_N{};
+  PadForces shear_x_N{};
+  PadForces shear_y_N{};
 };
 
 enum class PlantFault : std::uint8_t {

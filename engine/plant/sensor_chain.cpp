@@ -58,7 +58,8 @@ Result<SensorSettings> load_sensor_settings(const std::filesystem::path& file) {
        settings::table("pad_force",
                        {settings::real("range_N", s.pad_range_N, Range::closed(1.0, 1e5), "N"),
                         settings::integer("adc_bits", s.pad_adc_bits, Range::closed(4, 24), "bits"),
-                        settings::real("noise_N", s.pad_noise_N, Range::closed(0.0, 1e3), "N")})});
+                        settings::real("noise_N", s.pad_noise_N, Range::closed(0.0, 1e3), "N"),
+                        settings::boolean("three_axis", s.pad_three_axis)})});
   if (!f.ok()) return Result<SensorSettings>::failure(f.take_diagnostics());
   return Result<SensorSettings>::success(s, f.take_diagnostics());
 }
@@ -81,14 +82,22 @@ SensorChain::SensorChain(const SensorSettings& settings, const JointLimits& rang
       rng_(seed) {
   for (std::size_t j = 0; j < kJointCount; ++j)
     joint_mid_deg_[static_cast<Eigen::Index>(j)] = 0.5 * (range[j].min_deg + range[j].max_deg);
-  reset(JointVector::Zero(), PadForces{});
+  reset(JointVector::Zero(), PadCellForces{});
 }
 
-void SensorChain::reset(const JointVector& angle_deg, const PadForces& pad_normal_N) {
+namespace {
+
+std::array<PadForces, 3> channels(const PadCellForces& pad) {
+  return {pad.normal_N, pad.shear_x_N, pad.shear_y_N};
+}
+
+}  // namespace
+
+void SensorChain::reset(const JointVector& angle_deg, const PadCellForces& pad) {
   pot_deg_ = (0.5 * settings_.pot_travel_deg +
               settings_.pot_turns_per_joint_turn.array() * (angle_deg - joint_mid_deg_).array())
                  .matrix();
-  pad_N_ = pad_normal_N;
+  pad_N_ = channels(pad);
   // Settled: the digital filter's memory holds a noise-free conversion of the same values.
   convert(false);
   last_angle_raw_deg_ = angle_raw_deg_;
@@ -99,15 +108,17 @@ void SensorChain::reset(const JointVector& angle_deg, const PadForces& pad_norma
   saturated_ = false;
 }
 
-void SensorChain::track(const JointVector& angle_deg, const PadForces& pad_normal_N) {
+void SensorChain::track(const JointVector& angle_deg, const PadCellForces& pad) {
   const double a = analog_.alpha;
   for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(kJointCount); ++j) {
     const double pot = 0.5 * settings_.pot_travel_deg +
                        settings_.pot_turns_per_joint_turn[j] * (angle_deg[j] - joint_mid_deg_[j]);
     pot_deg_[j] += a * (pot - pot_deg_[j]);
   }
-  for (std::size_t p = 0; p < kPadCount; ++p)
-    pad_N_[p] += a * (pad_normal_N[p] - pad_N_[p]);
+  const PadChannels in = channels(pad);
+  for (std::size_t c = 0; c < pad_channels(); ++c)
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      pad_N_[c][p] += a * (in[c][p] - pad_N_[c][p]);
 }
 
 void SensorChain::convert(bool noise) {
@@ -121,16 +132,19 @@ void SensorChain::convert(bool noise) {
     angle_raw_deg_[j] = joint_mid_deg_[j] + (count * pot_step - 0.5 * settings_.pot_travel_deg) /
                                                 settings_.pot_turns_per_joint_turn[j];
   }
-  // The force channel is bipolar: zero force at mid-scale, tared when the pads are attached.
+  // Every force channel is bipolar: zero force at mid-scale, tared when the pads are attached.
+  // Shear is signed (either way along the pad's axis), and so is a strap pulling off the skin.
   const double pad_step = settings_.pad_step_N();
   const double pad_top = std::ldexp(1.0, settings_.pad_adc_bits) - 1.0;
   const double pad_mid = std::ldexp(1.0, settings_.pad_adc_bits - 1);
-  for (std::size_t p = 0; p < kPadCount; ++p) {
-    const double n = noise ? settings_.pad_noise_N * unit_normal_(rng_) : 0.0;
-    const double count = std::clamp(std::round((pad_N_[p] + n) / pad_step + pad_mid), 0.0, pad_top);
-    if (count <= 0.0 || count >= pad_top) saturated_ = true;
-    pad_raw_N_[p] = (count - pad_mid) * pad_step;
-  }
+  for (std::size_t c = 0; c < pad_channels(); ++c)
+    for (std::size_t p = 0; p < kPadCount; ++p) {
+      const double n = noise ? settings_.pad_noise_N * unit_normal_(rng_) : 0.0;
+      const double count =
+          std::clamp(std::round((pad_N_[c][p] + n) / pad_step + pad_mid), 0.0, pad_top);
+      if (count <= 0.0 || count >= pad_top) saturated_ = true;
+      pad_raw_N_[c][p] = (count - pad_mid) * pad_step;
+    }
 }
 
 SensorFrame SensorChain::sample(double t_s) {
@@ -139,15 +153,22 @@ SensorFrame SensorChain::sample(double t_s) {
   const double a = digital_.a;
   angle_deg_ = (b * (angle_raw_deg_ + last_angle_raw_deg_) - a * angle_deg_).eval();
   last_angle_raw_deg_ = angle_raw_deg_;
-  for (std::size_t p = 0; p < kPadCount; ++p) {
-    pad_filtered_N_[p] = b * (pad_raw_N_[p] + last_pad_raw_N_[p]) - a * pad_filtered_N_[p];
-    last_pad_raw_N_[p] = pad_raw_N_[p];
-  }
+  for (std::size_t c = 0; c < pad_channels(); ++c)
+    for (std::size_t p = 0; p < kPadCount; ++p) {
+      pad_filtered_N_[c][p] =
+          b * (pad_raw_N_[c][p] + last_pad_raw_N_[c][p]) - a * pad_filtered_N_[c][p];
+      last_pad_raw_N_[c][p] = pad_raw_N_[c][p];
+    }
   SensorFrame frame;
   frame.t_s = t_s;
   frame.sequence = ++sequence_;
   frame.angle_deg = angle_deg_;
-  frame.pad_force_N = pad_filtered_N_;
+  frame.pad_force_N = pad_filtered_N_[0];
+  frame.pad_shear_sensed = settings_.pad_three_axis;
+  if (frame.pad_shear_sensed) {
+    frame.pad_shear_x_N = pad_filtered_N_[1];
+    frame.pad_shear_y_N = pad_filtered_N_[2];
+  }
   return frame;
 }
 

@@ -30,7 +30,10 @@ struct SensorSettings {
   double pad_range_N = 200.0;                                  ///< the force channel spans ±range
   int pad_adc_bits = 10;
   double pad_noise_N = 0.3;  ///< RMS noise at the ADC input
-  std::string path;          ///< the file read, for messages about these settings
+  /// Three-axis cells: two shear channels beside the normal one, each with the normal channel's
+  /// range, ADC and noise (docs/force.md, "Forces as the patient feels them").
+  bool pad_three_axis = false;
+  std::string path;  ///< the file read, for messages about these settings
 
   /// One ADC step seen at joint j, degrees.
   [[nodiscard]] double joint_step_deg(std::size_t j) const;
@@ -65,9 +68,9 @@ class SensorChain {
               std::uint64_t seed, bool noise);
 
   /// Every filter settled at these values (the instant the pads are attached).
-  void reset(const JointVector& angle_deg, const PadForces& pad_normal_N);
+  void reset(const JointVector& angle_deg, const PadCellForces& pad);
   /// One plant step of the analog filters.
-  void track(const JointVector& angle_deg, const PadForces& pad_normal_N);
+  void track(const JointVector& angle_deg, const PadCellForces& pad);
   /// ADC conversion and digital filter; a channel at either end of its ADC's range is a fault.
   SensorFrame sample(double t_s);
 
@@ -83,13 +86,17 @@ class SensorChain {
   DigitalLowPass digital_;
   JointVector joint_mid_deg_;
   JointVector pot_deg_;  ///< analog filter state: potentiometer angle from its start, degrees
-  PadForces pad_N_{};    ///< analog filter state
+  /// A pad's channels: normal, shear x, shear y (only the first without three-axis cells).
+  static constexpr std::size_t kPadChannels = 3;
+  using PadChannels = std::array<PadForces, kPadChannels>;
+  [[nodiscard]] std::size_t pad_channels() const { return settings_.pad_three_axis ? 3 : 1; }
+  PadChannels pad_N_{};  ///< analog filter state
   JointVector angle_raw_deg_;
   JointVector last_angle_raw_deg_;
   JointVector angle_deg_;
-  PadForces pad_raw_N_{};
-  PadForces last_pad_raw_N_{};
-  PadForces pad_filtered_N_{};
+  PadChannels pad_raw_N_{};
+  PadChannels last_pad_raw_N_{};
+  PadChannels pad_filtered_N_{};
   std::uint32_t sequence_ = 0;
   bool saturated_ = false;
   bool noise_;

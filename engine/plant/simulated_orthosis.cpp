@@ -40,10 +40,13 @@ Eigen::Map<const Eigen::Vector3d> vec3(const mjtNum* p) {
   return Eigen::Map<const Eigen::Vector3d>(p);
 }
 
-/// A site's z axis in the world frame (site_xmat is row-major).
-Eigen::Vector3d site_z(const mjData& d, int site) {
+/// A site's axis (0 x, 1 y, 2 z) in the world frame (site_xmat is row-major).
+Eigen::Vector3d site_axis(const mjData& d, int site, int axis) {
   const mjtNum* r = d.site_xmat + 9 * site;
-  return {r[2], r[5], r[8]};
+  return {r[axis], r[3 + axis], r[6 + axis]};
+}
+Eigen::Vector3d site_z(const mjData& d, int site) {
+  return site_axis(d, site, 2);
 }
 
 }  // namespace
@@ -89,9 +92,7 @@ SimulatedOrthosis::SimulatedOrthosis(Parts parts)
   mj_forward(model_.get(), data_.get());
   for (std::size_t p = 0; p < kPadCount; ++p)
     pads_[p].normal_N = strap_preload_N_;
-  PadForces attached{};
-  attached.fill(strap_preload_N_);
-  sensors_.reset(JointVector::Zero(), attached);
+  sensors_.reset(JointVector::Zero(), pad_cells());
   frame_ = sensors_.sample(0.0);
   strike_faults();
   fault_frame(frame_);
@@ -198,15 +199,14 @@ void SimulatedOrthosis::displace_joints(const JointVector& offset_deg) {
   }
   mju_zero(d->qvel, m->nv);
   mj_forward(m, d);
-  PadForces normal{};
+  PadCellForces cells{};
   if (trunk_layout_) {
     // The straps' forces at the new pose, for the pad sensors' settled readings.
     apply_pads();
     mju_zero(d->qfrc_applied, m->nv);
-    for (std::size_t p = 0; p < kPadCount; ++p)
-      normal[p] = pads_[p].normal_N;
+    cells = pad_cells();
   }
-  sensors_.reset(angle_deg, normal);
+  sensors_.reset(angle_deg, cells);
   frame_ = sensors_.sample(time_s());
 }
 
@@ -258,6 +258,9 @@ void SimulatedOrthosis::apply_pads() {
     // The strapping's preload adds to what the cell reads (it presses pad and skin together
     // and is balanced by the strap around the body); a pad that came off reads nothing.
     pads_[p].normal_N = pad_off_[p] ? 0.0 : n.dot(force) + strap_preload_N_;
+    // The shear the strap passes through the skin (the preload, normal, adds none).
+    pads_[p].shear_x_N = site_axis(*d, body, 0).dot(force);
+    pads_[p].shear_y_N = site_axis(*d, body, 1).dot(force);
   }
 }
 
@@ -306,10 +309,17 @@ void SimulatedOrthosis::track_sensors() {
   JointVector angle_deg;
   for (std::size_t j = 0; j < kJointCount; ++j)
     angle_deg[static_cast<Eigen::Index>(j)] = d->qpos[layout_.joints[j].qpos] * kDegPerRad;
-  PadForces normal{};
-  for (std::size_t p = 0; p < kPadCount; ++p)
-    normal[p] = pads_[p].normal_N;
-  sensors_.track(angle_deg, normal);
+  sensors_.track(angle_deg, pad_cells());
+}
+
+PadCellForces SimulatedOrthosis::pad_cells() const {
+  PadCellForces cells;
+  for (std::size_t p = 0; p < kPadCount; ++p) {
+    cells.normal_N[p] = pads_[p].normal_N;
+    cells.shear_x_N[p] = pads_[p].shear_x_N;
+    cells.shear_y_N[p] = pads_[p].shear_y_N;
+  }
+  return cells;
 }
 
 PlantTruth SimulatedOrthosis::truth() const {

@@ -37,6 +37,10 @@ struct PadState {
   /// What the pad's pressure sensor feels: the force along the skin's normal under the pad (the
   /// body point's z axis), + pressing into the body.
   double normal_N = 0.0;
+  /// What a three-axis cell also feels: the force in the skin's plane, along the body point's x
+  /// and y axes (the pad lies flat on the skin, so its axes are the skin's).
+  double shear_x_N = 0.0;
+  double shear_y_N = 0.0;
 };
 
 /// The trunk's hinges (kTrunkHingeNames order) at the current instant (simulation truth).
@@ -109,6 +113,7 @@ class SimulatedOrthosis final : public SimulatedPlant {
   void apply_pads();
   void apply_trunk();
   void track_sensors();
+  [[nodiscard]] PadCellForces pad_cells() const;
   /// Faults due by now strike (fault_injection.hpp).
   void strike_faults();
   /// The sensors' frame as the faults have it.

@@ -200,12 +200,18 @@ SafetyAssessment SafetySupervisor::attach(const SensorFrame& frame) {
               settings_.attach_min_N, settings_.attach_max_N};
   }
   tare_N_ = frame.pad_force_N;
+  // Shear is tared too: a dummy that carries nothing hangs part of its weight on the pads
+  // along the skin before anything moves, and that load is no more f_ext than the preload.
+  tare_shear_x_N_ = frame.pad_shear_sensed ? frame.pad_shear_x_N : PadForces{};
+  tare_shear_y_N_ = frame.pad_shear_sensed ? frame.pad_shear_y_N : PadForces{};
   contact_rule_ = true;
   return {};
 }
 
 void SafetySupervisor::attach_without_body() {
   tare_N_ = PadForces{};
+  tare_shear_x_N_ = PadForces{};
+  tare_shear_y_N_ = PadForces{};
   contact_rule_ = false;
 }
 
@@ -213,6 +219,17 @@ PadForces SafetySupervisor::interaction_force_N(const SensorFrame& frame) const 
   PadForces f;
   for (std::size_t p = 0; p < kPadCount; ++p)
     f[p] = frame.pad_force_N[p] - tare_N_[p];
+  return f;
+}
+
+PadForces SafetySupervisor::interaction_magnitude_N(const SensorFrame& frame) const {
+  PadForces f;
+  for (std::size_t p = 0; p < kPadCount; ++p) {
+    const double normal = frame.pad_force_N[p] - tare_N_[p];
+    f[p] = frame.pad_shear_sensed ? std::hypot(normal, frame.pad_shear_x_N[p] - tare_shear_x_N_[p],
+                                               frame.pad_shear_y_N[p] - tare_shear_y_N_[p])
+                                  : std::abs(normal);
+  }
   return f;
 }
 
@@ -253,7 +270,9 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
     if (!std::isfinite(frame.angle_deg[j]))
       return {SafetyAction::fault, SafetyReason::invalid_reading, j, 0.0, 0.0};
   for (std::size_t p = 0; p < kPadCount; ++p)
-    if (!std::isfinite(frame.pad_force_N[p]))
+    if (!std::isfinite(frame.pad_force_N[p]) ||
+        (frame.pad_shear_sensed &&
+         !(std::isfinite(frame.pad_shear_x_N[p]) && std::isfinite(frame.pad_shear_y_N[p]))))
       return {SafetyAction::fault, SafetyReason::invalid_reading, kJointCount + p, 0.0, 0.0};
 
   // Plausibility of the potentiometers (category 0: control on a reading that lies is
@@ -305,10 +324,14 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
     history_count_ = std::min(history_count_ + 1, kHistory);
   }
   // A pad reading above its region's ceiling is a collision or a broken cell: cut at once.
+  // The raw reading's magnitude (preload and all): the ceiling is what the body bears.
   for (std::size_t p = 0; p < kPadCount; ++p) {
     const double ceiling = iso_ts_15066_quasi_static_N(pad_region(p));
-    if (std::abs(frame.pad_force_N[p]) > ceiling)
-      return {SafetyAction::fault, SafetyReason::pad_ceiling, p, frame.pad_force_N[p], ceiling};
+    const double felt =
+        frame.pad_shear_sensed
+            ? std::hypot(frame.pad_force_N[p], frame.pad_shear_x_N[p], frame.pad_shear_y_N[p])
+            : std::abs(frame.pad_force_N[p]);
+    if (felt > ceiling) return {SafetyAction::fault, SafetyReason::pad_ceiling, p, felt, ceiling};
   }
 
   // Limits (category 1: the controllers still work, decelerate along the path).
@@ -366,11 +389,11 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
 
   // Pad forces (§2.3: ‖F_ext‖ ≤ F⁺_ext): the worst pad relative to its own limit decides. The
   // interaction force counts by its magnitude (a strap pulling hard loads the body as much as a
-  // pad pressing).
+  // pad pressing, and shear as much as pressure where the cells read it).
   std::size_t worst = 0;
   double worst_share = -1.0;
   bool all_below_resume = true;
-  const PadForces force = interaction_force_N(frame);
+  const PadForces force = interaction_magnitude_N(frame);
   for (std::size_t p = 0; p < kPadCount; ++p) {
     const double share = std::abs(force[p]) / in.force_limit_N[p];
     if (share > worst_share) worst_share = share, worst = p;

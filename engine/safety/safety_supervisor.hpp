@@ -151,8 +151,13 @@ class SafetySupervisor {
   SafetyAssessment assess(const SensorFrame& frame, const JointVector& reference_deg,
                           const PadForces& force_limit_N, const PlantHealth& health, double dt_s);
 
-  /// The interaction force of each pad: reading − tare.
+  /// The interaction force of each pad along the skin's normal: reading − tare (signed: + the
+  /// pad presses). What the nominal model's τ_r = Jᵀ f_ext takes.
   PadForces interaction_force_N(const SensorFrame& frame) const;
+  /// The force each pad's patient feels, ‖F_ext‖ of §2.3: the magnitude of normal and shear,
+  /// each tared, where the cells read shear (three-axis); else |normal| alone, which under-reads
+  /// whatever shear there is (docs/force.md). What the force and ceiling rules limit.
+  PadForces interaction_magnitude_N(const SensorFrame& frame) const;
 
   /// After an operator's restart: timers, speed history and the force hold start afresh.
   void restart();
@@ -169,6 +174,8 @@ class SafetySupervisor {
   JointVector planned_speed_deg_s_ = JointVector::Zero();
   bool speed_rule_ = false;
   PadForces tare_N_{};
+  PadForces tare_shear_x_N_{};
+  PadForces tare_shear_y_N_{};
   bool contact_rule_ = false;
   bool holding_ = false;
   double hold_elapsed_s_ = 0.0;

@@ -67,7 +67,7 @@ ChainRun run_chain(const SensorSettings& settings, bool noise, std::uint64_t see
   for (std::size_t i = 0; i < kJointCount; ++i)
     angle[static_cast<Eigen::Index>(i)] = 0.5 * (range[i].min_deg + range[i].max_deg);
   angle[j_index] = mid + f.x(0.0);
-  chain.reset(angle, PadForces{});
+  chain.reset(angle, PadCellForces{});
   SensorFrame frame = chain.sample(0.0);
 
   const ChainKalmanFilter kalman(sensor_channels(settings)[j], tuning, kT);
@@ -83,7 +83,7 @@ ChainRun run_chain(const SensorSettings& settings, bool noise, std::uint64_t see
     const double t0 = (k - 1) * kT;
     for (int i = 1; i <= 10; ++i) {
       angle[j_index] = mid + f.x(t0 + i * kStep);
-      chain.track(angle, PadForces{});
+      chain.track(angle, PadCellForces{});
     }
     const double t = k * kT;
     frame = chain.sample(t);

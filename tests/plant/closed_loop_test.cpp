@@ -230,3 +230,38 @@ TEST(ClosedLoop, TheSensorsReportTheTruthWithinTheirResolution) {
 
 }  // namespace
 }  // namespace dorsa::engine
+
+namespace dorsa::engine {
+namespace {
+
+// In rotation the straps pass most of their load as shear (docs/force.md): a normal-only cell
+// under-reads what the patient feels, a three-axis cell (models/sensors.toml) reads all of it.
+TEST(ClosedLoop, ThreeAxisCellsReadTheForceThePatientFeelsWhereNormalCellsUnderRead) {
+  PlantOptions options;
+  options.guarding = false;
+  auto plant = plant_testing::make_plant("volunteer1", options);
+  ASSERT_TRUE(plant);
+  const SensorFrame attached = plant->sense();
+  ASSERT_TRUE(attached.pad_shear_sensed) << "models/sensors.toml: three_axis";
+  TruthPd pd(*plant, 0.01);
+  const TrunkPosture target{0.0, 0.0, 16.0};
+  plant_testing::follow(pd, *plant, pad_map(), kNeutral, target, 5.0);
+  pd.hold(pad_map().joints_deg(target), 1.0);
+  const SensorFrame frame = plant->sense();
+  const PlantTruth truth = plant->truth();
+  double worst_under_read_N = 0.0;
+  for (std::size_t p = 0; p < kPadCount; ++p) {
+    const double normal = frame.pad_force_N[p] - attached.pad_force_N[p];
+    const double felt = std::hypot(normal, frame.pad_shear_x_N[p] - attached.pad_shear_x_N[p],
+                                   frame.pad_shear_y_N[p] - attached.pad_shear_y_N[p]);
+    EXPECT_NEAR(felt, truth.pad_force_N[p], 1.5) << pad_name(p);
+    worst_under_read_N = std::max(worst_under_read_N, truth.pad_force_N[p] - std::abs(normal));
+    std::fprintf(stderr,
+                 "rotation 16 deg, %-14s true %5.1f N, three-axis %5.1f N, normal %5.1f N\n",
+                 std::string(pad_name(p)).c_str(), truth.pad_force_N[p], felt, std::abs(normal));
+  }
+  EXPECT_GT(worst_under_read_N, 2.0) << "the case the three-axis cells are for";
+}
+
+}  // namespace
+}  // namespace dorsa::engine

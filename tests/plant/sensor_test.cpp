@@ -69,7 +69,7 @@ TEST(Sensors, ReadingsComeInStepsOfOneAdcCount) {
   JointVector angle = JointVector::Zero();
   for (int k = 0; k < 20000; ++k) {  // 0 → 10° over 20 s: far below the filters' cut-off
     angle[static_cast<Eigen::Index>(j)] = 10.0 * k / 20000.0;
-    chain.track(angle, PadForces{});
+    chain.track(angle, PadCellForces{});
     if (k % 10 == 9) {
       const double reading = chain.sample(k * 0.001).angle_deg[static_cast<Eigen::Index>(j)];
       const double mid = 0.5 * (range[j].min_deg + range[j].max_deg);
@@ -140,7 +140,7 @@ TEST(Sensors, NoiseIsSeededAndAboutHalfAStep) {
     SensorChain chain(s, limits(), 0.001, seed, true);
     std::vector<double> out;
     for (int k = 0; k < 2000; ++k) {
-      chain.track(JointVector::Zero(), PadForces{});
+      chain.track(JointVector::Zero(), PadCellForces{});
       if (k % 10 == 9) out.push_back(chain.sample(k * 0.001).angle_deg[0]);
     }
     return out;
@@ -168,7 +168,7 @@ TEST(Sensors, PadForceChannelIsBipolarTaredAndQuantized) {
   force[0] = 12.3;
   force[1] = -7.0;  // the strap pulling
   for (int k = 0; k < 500; ++k)
-    chain.track(JointVector::Zero(), force);
+    chain.track(JointVector::Zero(), PadCellForces{force, {}, {}});
   chain.sample(0.5);
   const SensorFrame frame = chain.sample(0.51);
   EXPECT_NEAR(frame.pad_force_N[0], 12.3, 0.5 * s.pad_step_N() + 1e-9);
@@ -177,12 +177,52 @@ TEST(Sensors, PadForceChannelIsBipolarTaredAndQuantized) {
   EXPECT_EQ(frame.sequence, 2u);
 }
 
+TEST(Sensors, NormalCellsReadNoShearAndThreeAxisCellsReadBothShearChannels) {
+  PadCellForces cells;
+  cells.normal_N[2] = 20.0;
+  cells.shear_x_N[2] = 9.0;
+  cells.shear_y_N[2] = -4.5;
+  const auto settled = [&](bool three_axis) {
+    SensorSettings s = settings();
+    s.pad_three_axis = three_axis;
+    SensorChain chain(s, limits(), 0.001, 1, false);
+    for (int k = 0; k < 500; ++k)
+      chain.track(JointVector::Zero(), cells);
+    chain.sample(0.5);
+    return chain.sample(0.51);
+  };
+  const SensorFrame normal_only = settled(false);
+  EXPECT_FALSE(normal_only.pad_shear_sensed);
+  EXPECT_EQ(normal_only.pad_shear_x_N[2], 0.0);
+  EXPECT_NEAR(normal_only.pad_force_N[2], 20.0, 0.5 * settings().pad_step_N() + 1e-9);
+
+  const SensorFrame three_axis = settled(true);
+  const double half_step = 0.5 * settings().pad_step_N() + 1e-9;
+  EXPECT_TRUE(three_axis.pad_shear_sensed);
+  EXPECT_NEAR(three_axis.pad_force_N[2], 20.0, half_step);
+  EXPECT_NEAR(three_axis.pad_shear_x_N[2], 9.0, half_step);
+  EXPECT_NEAR(three_axis.pad_shear_y_N[2], -4.5, half_step);
+  EXPECT_EQ(three_axis.pad_shear_x_N[1], 0.0);
+}
+
+TEST(Sensors, AShearChannelAtTheEndOfItsRangeIsASensorFault) {
+  SensorSettings s = settings();
+  s.pad_three_axis = true;
+  SensorChain chain(s, limits(), 0.001, 1, false);
+  PadCellForces cells;
+  cells.shear_y_N[4] = -300.0;
+  for (int k = 0; k < 200; ++k)
+    chain.track(JointVector::Zero(), cells);
+  chain.sample(0.2);
+  EXPECT_TRUE(chain.saturated());
+}
+
 TEST(Sensors, AReadingAtTheEndOfItsRangeIsASensorFault) {
   SensorChain chain(settings(), limits(), 0.001, 1, false);
   PadForces force{};
   force[3] = 400.0;  // beyond ±200 N full scale
   for (int k = 0; k < 200; ++k)
-    chain.track(JointVector::Zero(), force);
+    chain.track(JointVector::Zero(), PadCellForces{force, {}, {}});
   chain.sample(0.2);
   EXPECT_TRUE(chain.saturated());
 }

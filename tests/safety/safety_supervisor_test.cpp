@@ -80,6 +80,62 @@ TEST_F(SupervisorTest, AStrapPullingCountsLikeAPadPressing) {
   EXPECT_DOUBLE_EQ(a.value, 60.0);
 }
 
+TEST_F(SupervisorTest, ThreeAxisCellsLimitTheMagnitudeThePatientFeels) {
+  // 30 N normal and 40 N shear: 50 N felt. A normal-only cell would read 30 N and let it be.
+  frame_.pad_force_N[4] = 30.0;
+  frame_.pad_shear_x_N[4] = 24.0;
+  frame_.pad_shear_y_N[4] = -32.0;
+  frame_.pad_shear_sensed = true;
+  EXPECT_DOUBLE_EQ(supervisor_.interaction_magnitude_N(frame_)[4], std::hypot(30.0, 24.0, 32.0));
+  EXPECT_DOUBLE_EQ(supervisor_.interaction_force_N(frame_)[4], 30.0);  // τ_r takes the normal
+  limit_[4] = 49.0;
+  const SafetyAssessment a = tick();
+  EXPECT_EQ(a.action, SafetyAction::hold);
+  EXPECT_EQ(a.index, 4u);
+  EXPECT_NEAR(a.value, std::hypot(30.0, 24.0, 32.0), 1e-12);
+}
+
+TEST_F(SupervisorTest, NormalCellsSeeNoShearWhateverTheFrameCarries) {
+  frame_.pad_force_N[4] = 30.0;
+  frame_.pad_shear_x_N[4] = 24.0;  // not a reading: the cells are normal-only
+  frame_.pad_shear_sensed = false;
+  limit_[4] = 49.0;
+  EXPECT_EQ(tick().action, SafetyAction::proceed);
+}
+
+TEST_F(SupervisorTest, TheShearAtAttachIsTaredLikeThePreload) {
+  frame_.pad_force_N = uniform_pad_forces(8.0);
+  frame_.pad_shear_sensed = true;
+  frame_.pad_shear_x_N[1] = 12.0;  // a dummy's weight hanging on the pad before anything moves
+  ASSERT_EQ(supervisor_.attach(frame_).reason, SafetyReason::none);
+  EXPECT_NEAR(supervisor_.interaction_magnitude_N(frame_)[1], 0.0, 1e-12);
+  frame_.pad_force_N[1] = 8.0 + 30.0;
+  frame_.pad_shear_x_N[1] = 12.0 - 40.0;
+  EXPECT_NEAR(supervisor_.interaction_magnitude_N(frame_)[1], 50.0, 1e-12);
+}
+
+TEST_F(SupervisorTest, TheCeilingJudgesTheMagnitudeOfTheRawReading) {
+  // abdomen_left (pad 3): 110 N ceiling. 90 N normal passes; with 70 N of shear it is 114 N felt.
+  frame_.pad_force_N[2] = 90.0;
+  frame_.pad_shear_sensed = true;
+  frame_.pad_shear_y_N[2] = 70.0;
+  limit_ = uniform_pad_forces(1000.0);
+  const SafetyAssessment a = tick();
+  EXPECT_EQ(a.action, SafetyAction::fault);
+  EXPECT_EQ(a.reason, SafetyReason::pad_ceiling);
+  EXPECT_EQ(a.index, 2u);
+  EXPECT_NEAR(a.value, std::hypot(90.0, 70.0), 1e-12);
+}
+
+TEST_F(SupervisorTest, ANonNumberShearReadingIsAFault) {
+  frame_.pad_shear_sensed = true;
+  frame_.pad_shear_x_N[2] = std::numeric_limits<double>::quiet_NaN();
+  const SafetyAssessment a = tick();
+  EXPECT_EQ(a.action, SafetyAction::fault);
+  EXPECT_EQ(a.reason, SafetyReason::invalid_reading);
+  EXPECT_EQ(a.index, kJointCount + 2);
+}
+
 TEST_F(SupervisorTest, ForceLimitsArePerPad) {
   limit_[4] = 20.0;
   frame_.pad_force_N = uniform_pad_forces(25.0);  // fine for every pad but the fifth
