@@ -188,6 +188,7 @@ def figures(report):
         "hold_true_norm": report.get("hold_true_norm_amplitude_max_deg"),
         "pad": max_or_none(report.get("max_pad_force_N") or []),
         "pad_true": max_or_none(report.get("max_true_pad_force_N") or []),
+        "pad_tared": max_or_none(report.get("max_interaction_force_N") or []),
         "trunk": max_or_none(trunk),
         "error_norm": report.get("error_norm_max_settled_deg"),
         "eq31": report.get("mse_eq31_max_settled"),
@@ -457,8 +458,9 @@ seeds**, each taken on its own (so one row's figures may come from different see
   angle, which cannot fall below the potentiometers' ADC steps (0.059–0.146° a count at the joints,
   [plant.md](plant.md#sensors-sensorstoml-engineplantsensor_chain)); *true* on the plant's true angle,
   which shows what the control law does.
-- *pad max*: the largest pad force of the session, measured (normal component, what the
-  supervisor limits) / true (3-D magnitude, shear included).
+- *pad max*: the largest pad force of the session, measured (the raw normal reading, the straps'
+  preload included) / true (3-D magnitude, shear included). The safety section adds the tared
+  interaction force with the three-axis cells' shear, which is what the supervisor limits.
 - *trunk vs plan*: the volunteer's or dummy's real trunk posture against the planned one, largest
   axis: the pads compress, so tracking the joints is not moving the trunk.
 - *err norm max*: max of ‖δ_a‖ = √Σ_j δ_a,j² in degrees. *eq. 31 max*: the paper's "MSE",
@@ -847,8 +849,11 @@ def safety_section(runs, default):
         out.append(f"**Worst measured pad force against the {DEFAULT_FORCE_LIMIT_N:.0f} N default "
                    f"limit** (`{default}`, every therapy and seed; the target is at most 10 % "
                    "over):\n")
-        out.append(md_row(["body", "guarding", "worst pad (N)", "over the limit", "true (N)",
-                           "force holds", "outcomes"]))
+        out.append("*worst pad*: raw reading (the straps' preload included) / tared interaction "
+                   "force, normal and shear together where the cells read it: what the supervisor "
+                   "limits, and what *over the limit* judges.\n")
+        out.append(md_row(["body", "guarding", "worst pad raw / tared (N)", "over the limit",
+                           "true (N)", "force holds", "outcomes"]))
         out.append(md_row(["---"] * 7))
         for body in BODIES:
             for guarding in (False, True):
@@ -860,11 +865,16 @@ def safety_section(runs, default):
                 trues = [figures(r.report)["pad_true"] for r in group_runs]
                 trues = [p for p in trues if p is not None]
                 worst_pad = max(pads) if pads else None
-                over = (100.0 * (worst_pad - DEFAULT_FORCE_LIMIT_N) / DEFAULT_FORCE_LIMIT_N
-                        if worst_pad is not None else None)
+                tared = [figures(r.report)["pad_tared"] for r in group_runs]
+                tared = [p for p in tared if p is not None]
+                worst_tared = max(tared) if tared else None
+                judged = worst_tared if worst_tared is not None else worst_pad
+                over = (100.0 * (judged - DEFAULT_FORCE_LIMIT_N) / DEFAULT_FORCE_LIMIT_N
+                        if judged is not None else None)
                 holds = sum(figures(r.report)["force_holds"] or 0 for r in group_runs)
                 outcomes = sorted({r.outcome for r in group_runs})
-                out.append(md_row([body, "yes" if guarding else "no", fmt(worst_pad, 1),
+                out.append(md_row([body, "yes" if guarding else "no",
+                                   f"{fmt(worst_pad, 1)} / {fmt(worst_tared, 1)}",
                                    "n/a" if over is None else
                                    (f"{over:+.1f} %" + (" **beyond 10 %**" if over > 10 else "")),
                                    fmt(max(trues) if trues else None, 1), str(holds),

@@ -235,6 +235,22 @@ void MetricsAccumulator::add(const std::byte* r) {
       if (std::isfinite(f) && (!*out || f > **out)) *out = f;
     }
   }
+  {
+    std::array<std::array<double, 3>, kPadCount> channels{};
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      channels[p] = {value(s, r, ids_.pad_N[p]),
+                     ids_.pad_shear_x_N[p] ? value(s, r, ids_.pad_shear_x_N[p]) : 0.0,
+                     ids_.pad_shear_y_N[p] ? value(s, r, ids_.pad_shear_y_N[p]) : 0.0};
+    if (!pad_tare_) pad_tare_ = channels;
+    for (std::size_t p = 0; p < kPadCount; ++p) {
+      if (!ids_.pad_N[p]) continue;
+      const std::array<double, 3>& tare = (*pad_tare_)[p];
+      const double f =
+          std::hypot(channels[p][0] - tare[0], channels[p][1] - tare[1], channels[p][2] - tare[2]);
+      std::optional<double>& out = m_.max_interaction_force_N[p];
+      if (std::isfinite(f) && (!out || f > *out)) out = f;
+    }
+  }
 
   // The trunk against the planned posture.
   if (settled) {
@@ -396,10 +412,11 @@ json metrics_json(const Metrics& m) {
                       h.true_max_peak_to_peak_deg ? json(h.true_worst_joint) : json(nullptr)},
                      {"true_norm_peak_to_peak_deg", optional_json(h.true_norm_peak_to_peak_deg)},
                      {"true_norm_amplitude_deg", optional_json(h.true_norm_amplitude_deg)}});
-  json pads = json::array(), true_pads = json::array();
+  json pads = json::array(), true_pads = json::array(), interaction = json::array();
   bool any_true_pad = false;
   for (std::size_t p = 0; p < kPadCount; ++p) {
     pads.push_back(optional_json(m.max_pad_force_N[p]));
+    interaction.push_back(optional_json(m.max_interaction_force_N[p]));
     true_pads.push_back(optional_json(m.max_true_pad_force_N[p]));
     any_true_pad = any_true_pad || m.max_true_pad_force_N[p].has_value();
   }
@@ -449,6 +466,7 @@ json metrics_json(const Metrics& m) {
       {key::joints, joints},
       {key::max_pad_force_N, pads},
       {key::max_true_pad_force_N, any_true_pad ? true_pads : json(nullptr)},
+      {key::max_interaction_force_N, interaction},
       {key::holds, holds},
       {key::hold_peak_to_peak_max_deg, optional_json(m.hold_peak_to_peak_max_deg)},
       {key::hold_norm_amplitude_max_deg, optional_json(m.hold_norm_amplitude_max_deg)},

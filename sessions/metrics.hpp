@@ -111,6 +111,10 @@ struct Metrics {
 
   std::array<std::optional<double>, kPadCount> max_pad_force_N;       ///< max |F|, whole session
   std::array<std::optional<double>, kPadCount> max_true_pad_force_N;  ///< simulation truth
+  /// The interaction force as the supervisor judges it: ‖reading − the first record's reading‖
+  /// (the first record is the attach check's frame, its tare), normal and — where the cells
+  /// read it — shear together (docs/force.md). What a pad's limit bounds; comparable to the truth.
+  std::array<std::optional<double>, kPadCount> max_interaction_force_N;
 
   std::vector<HoldMetrics> holds;
   std::optional<double> hold_peak_to_peak_max_deg;  ///< over holds and joints
@@ -175,6 +179,8 @@ class MetricsAccumulator {
   bool any_truth_tracked_ = false;
   bool all_tracked_ = false;
   bool was_paused_ = false;
+  /// The first record's pad channels (normal, shear x, shear y), the tare; NaN: not recorded.
+  std::optional<std::array<std::array<double, 3>, kPadCount>> pad_tare_;
 
   Metrics m_;
   std::array<Stat, kJointCount> error_, velocity_error_, estimate_error_;

@@ -215,16 +215,18 @@ std::string report_text(const Session& session, const Metrics& x) {
              : fmt::format("Pauses    {}, {:.2f} s in all (the operator's pauses and force holds)",
                            *x.pauses, x.paused_s.value_or(0.0)));
   }
-  std::string pads, true_pads;
+  std::string pads, true_pads, interaction;
   bool any_true = false;
   for (std::size_t p = 0; p < kPadCount; ++p) {
     pads += fmt::format(" {:>7}", num(x.max_pad_force_N[p], 1));
+    interaction += fmt::format(" {:>7}", num(x.max_interaction_force_N[p], 1));
     true_pads += fmt::format(" {:>7}", num(x.max_true_pad_force_N[p], 1));
     any_true = any_true || x.max_true_pad_force_N[p].has_value();
   }
   line("");
   line("Pads      max |force| N, pads 1-6 (shoulders L R, abdomen L R, hips L R)");
   line(fmt::format("  measured{}", pads));
+  line(fmt::format("  tared   {}", interaction));
   if (any_true) line(fmt::format("  true    {}", true_pads));
   if (!x.trunk_vs_plan.empty()) {
     line("");

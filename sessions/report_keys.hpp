@@ -86,6 +86,7 @@ inline constexpr std::string_view term_shares = "term_shares";
 inline constexpr std::string_view joints = "joints";
 inline constexpr std::string_view max_pad_force_N = "max_pad_force_N";
 inline constexpr std::string_view max_true_pad_force_N = "max_true_pad_force_N";
+inline constexpr std::string_view max_interaction_force_N = "max_interaction_force_N";
 inline constexpr std::string_view holds = "holds";
 inline constexpr std::string_view hold_peak_to_peak_max_deg = "hold_peak_to_peak_max_deg";
 inline constexpr std::string_view hold_norm_amplitude_max_deg = "hold_norm_amplitude_max_deg";
@@ -155,6 +156,7 @@ inline constexpr std::array kMetricKeys{
     key::joints,
     key::max_pad_force_N,
     key::max_true_pad_force_N,
+    key::max_interaction_force_N,
     key::holds,
     key::hold_peak_to_peak_max_deg,
     key::hold_norm_amplitude_max_deg,

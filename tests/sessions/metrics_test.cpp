@@ -279,6 +279,21 @@ TEST(Metrics, PausesAreStretchesOfPausedRecords) {
   EXPECT_NEAR(*none.paused_s, 0.0, 1e-12);
 }
 
+TEST(Metrics, TheInteractionForceTaresAllThreeChannelsOfAThreeAxisCell) {
+  const Metrics m = metrics_of(
+      500,
+      [](Record& r, const StandardColumnIds& ids, double t) {
+        const bool later = t > 1.0;
+        r.set(*ids.pad_N[2], later ? 8.0 + 3.0 : 8.0);          // 8 N preload, then 3 N more
+        r.set(*ids.pad_shear_x_N[2], later ? 2.0 - 4.0 : 2.0);  // 2 N of weight at attach
+        r.set(*ids.pad_shear_y_N[2], 0.0);
+      },
+      {}, ColumnOptions{.simulation_truth = true, .shear_cells = true});
+  EXPECT_NEAR(*m.max_interaction_force_N[2], 5.0, kTol);  // ‖(3, −4, 0)‖
+  EXPECT_NEAR(*m.max_pad_force_N[2], 11.0, kTol);         // the raw normal, preload and all
+  EXPECT_NEAR(metrics_json(m)["max_interaction_force_N"][2].get<double>(), 5.0, kTol);
+}
+
 TEST(Metrics, PadForcesVelocityEstimateAndTrunk) {
   const Metrics m = metrics_of(1000, [](Record& r, const StandardColumnIds& ids, double t) {
     const bool peak = std::abs(t - 7.0) < 1e-9;
@@ -301,6 +316,8 @@ TEST(Metrics, PadForcesVelocityEstimateAndTrunk) {
   for (std::size_t p = 0; p < kPadCount; ++p) {
     EXPECT_NEAR(*m.max_pad_force_N[p], p == 5 ? 80.0 : 10.0 * (p + 1) + 7.0, kTol);
     EXPECT_NEAR(*m.max_true_pad_force_N[p], 10.0 * (p + 1) + 1.0, kTol);
+    // Against the first record (the attach frame, the tare): 7 N at the peak, 140 N for the pull.
+    EXPECT_NEAR(*m.max_interaction_force_N[p], p == 5 ? 140.0 : 7.0, kTol);
   }
   EXPECT_NEAR(*m.velocity_estimate_rms_deg_s, 0.5, kTol);
   EXPECT_NEAR(*m.velocity_estimate_max_deg_s, 0.5, kTol);

@@ -93,6 +93,8 @@ inline void fill_at_rest(Record& r, const StandardColumnIds& ids, double t) {
   for (std::size_t p = 0; p < kPadCount; ++p) {
     r.set(*ids.pad_N[p], 0.0);
     if (ids.true_pad_N[p]) r.set(*ids.true_pad_N[p], 0.0);
+    if (ids.pad_shear_x_N[p]) r.set(*ids.pad_shear_x_N[p], 0.0);
+    if (ids.pad_shear_y_N[p]) r.set(*ids.pad_shear_y_N[p], 0.0);
   }
   for (std::size_t a = 0; a < kTrunkAxisCount; ++a) {
     r.set(*ids.plan_deg[a], 0.0);
