@@ -1,6 +1,7 @@
 #include "engine/plant/simulated_orthosis.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -509,8 +510,10 @@ Result<std::unique_ptr<SimulatedOrthosis>> make_simulated_orthosis(
   const std::filesystem::path model_file =
       models_dir / (body.kind == BodyKind::none ? kOrthosisModelFile : kPlantModelFile);
   Result<MjModelPtr> model = load_mjcf(model_file);
-  const bool loaded = take(motors, diagnostics) & take(sensors, diagnostics) &
-                      take(nominal, diagnostics) & take(model, diagnostics);
+  // Every file's diagnostics at once, not only the first failure's: no short circuit.
+  const std::array taken{take(motors, diagnostics), take(sensors, diagnostics),
+                         take(nominal, diagnostics), take(model, diagnostics)};
+  const bool loaded = std::all_of(taken.begin(), taken.end(), [](bool ok) { return ok; });
   if (!loaded) return R::failure(std::move(diagnostics));
 
   mjModel& m = **model.value;
