@@ -6,3 +6,4 @@
 #include "engine/identification/identification_settings.hpp"
 #include "engine/identification/state_variable_filter.hpp"
 #include "engine/identification/trunk_impedance_estimator.hpp"
+#include "engine/identification/telemetry_feed.hpp"

@@ -22,6 +22,9 @@ Result<IdentificationSettings> read(settings::SettingsFile file) {
                    settings::real("min_excursion_deg", s.min_excursion_deg,
                                   Range::closed(0.5, 60.0), "deg")
                        .optional(),
+                   settings::real("min_resistance_N_m", s.min_resistance_N_m,
+                                  Range::closed(0.0, 20.0), "N·m")
+                       .optional(),
                    settings::real("prior_sigma", s.prior_sigma, Range::closed(1.0, 1e4))
                        .optional()})});
   if (!file.ok()) return Result<IdentificationSettings>::failure(file.take_diagnostics());

@@ -21,6 +21,11 @@ struct IdentificationSettings {
   /// softest dummy's trunk pushes back with about 0.3 N·m, a few times the pad sensors' noise
   /// projected onto the axis; less, and the figure would be noise.
   double min_excursion_deg = 5.0;
+  /// An excited axis whose fitted stiffness times its excursion stays under this reports no
+  /// stiffness either ("not observed"): the pad sensors' noise on an axis is about 0.1 N·m after
+  /// the filter (0.3 N RMS and 0.39 N steps at 0.2–0.45 m), and where the cells cannot see the
+  /// force (shear on normal-only cells) the fit shows next to nothing, or less than nothing.
+  double min_resistance_N_m = 0.5;
   /// Prior standard deviation of every parameter before data (θ₀ = 0); wide against any trunk
   /// (stiffness under 10 N·m/deg), so the prior does not bias the fit; it also bounds the
   /// covariance against wind-up (forgetting_least_squares.hpp).

@@ -98,25 +98,25 @@ void TrunkImpedanceEstimator::update(const IdentificationSample& sample) {
     AxisImpedance& axis = axes_[a];
     axis.min_deg = std::min(axis.min_deg, x.value());
     axis.max_deg = std::max(axis.max_deg, x.value());
-    if (axis.state == AxisIdentification::not_excited &&
-        axis.excursion_deg() >= settings_.min_excursion_deg) {
-      axis.state = AxisIdentification::identified;
-      axis.identified_at_s = t_s_;
-      newly_identified_[a] = true;
-    }
-    if (axis.state == AxisIdentification::identified) {
+    const bool was_reported = axis.state == AxisIdentification::identified;
+    if (axis.excursion_deg() >= settings_.min_excursion_deg) {
+      if (axis.identified_at_s < 0.0) axis.identified_at_s = t_s_;
       const Fit& fit = fit_[a];
-      const auto determined = [&](int k) {
-        const double value = fit.parameters()[k];
-        return std::abs(value) > 3.0 * fit.standard_error(k)
-                   ? value
-                   : std::numeric_limits<double>::quiet_NaN();
+      const double k = fit.parameters()[0];
+      axis.fitted_N_m_per_deg = k;
+      const bool observed = k * axis.excursion_deg() >= settings_.min_resistance_N_m;
+      axis.state = observed ? AxisIdentification::identified : AxisIdentification::not_observed;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const auto determined = [&](int i) {
+        const double value = fit.parameters()[i];
+        return observed && std::abs(value) > 3.0 * fit.standard_error(i) ? value : nan;
       };
-      axis.stiffness_N_m_per_deg = fit.parameters()[0];
-      axis.stiffness_se_N_m_per_deg = fit.standard_error(0);
+      axis.stiffness_N_m_per_deg = observed ? k : nan;
+      axis.stiffness_se_N_m_per_deg = observed ? fit.standard_error(0) : nan;
       axis.damping_N_m_s_per_deg = determined(1);
       axis.inertia_N_m_s2_per_deg = determined(2);
     }
+    newly_identified_[a] = !was_reported && axis.state == AxisIdentification::identified;
   }
   started_ = true;
   t_s_ += step_s_;

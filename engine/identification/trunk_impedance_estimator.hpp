@@ -36,6 +36,10 @@ struct IdentificationSample {
 enum class AxisIdentification : std::uint8_t {
   not_excited = 0,  ///< the axis has not yet moved min_excursion_deg: no figure
   identified = 1,   ///< excited: the stiffness is the fit's
+  /// Excited, but the pads' sensors show less resistance over the excursion than
+  /// min_resistance_N_m (or a negative one): what they cannot see (shear on normal-only cells)
+  /// is not the trunk's stiffness.
+  not_observed = 2,
 };
 
 struct AxisImpedance {
@@ -49,6 +53,8 @@ struct AxisImpedance {
   double damping_N_m_s_per_deg = std::numeric_limits<double>::quiet_NaN();
   double inertia_N_m_s2_per_deg = std::numeric_limits<double>::quiet_NaN();
   double identified_at_s = -1.0;  ///< when the axis became excited (−1: not yet)
+  /// The fit's stiffness whatever the state (NaN before excitation): for the record's reason.
+  double fitted_N_m_per_deg = std::numeric_limits<double>::quiet_NaN();
   [[nodiscard]] double excursion_deg() const { return max_deg > min_deg ? max_deg - min_deg : 0.0; }
 };
 

@@ -39,6 +39,10 @@ struct TickTelemetry {
   bool pad_shear_sensed = false;  ///< three-axis cells: the shear columns are readings
   PadForces pad_shear_x_N{};
   PadForces pad_shear_y_N{};
+  /// τ_r = Jᵀ f_ext of the nominal model from the tared pad forces (eq. 1), what the controllers'
+  /// u_f cancelled this tick; only while the drive is powered (`patient_valid`).
+  JointVector patient_N_m = JointVector::Zero();
+  bool patient_valid = false;
   TrunkPosture planned;
   bool has_truth = false;  ///< simulation: `truth` is the plant's real state
   PlantTruth truth;

@@ -353,6 +353,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.pad_shear_sensed = frame.pad_shear_sensed;
     tick.pad_shear_x_N = frame.pad_shear_x_N;
     tick.pad_shear_y_N = frame.pad_shear_y_N;
+    tick.patient_valid = sequence.powered();  // τ_r formed this tick (eq. 5's data)
+    if (tick.patient_valid) tick.patient_N_m = terms.patient_N_m;
     tick.planned = reference.posture;
     if (parts.truth != nullptr) tick.truth = parts.truth->truth();
     parts.sink.record(tick);
