@@ -150,6 +150,22 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
     return nullptr;
   }
   run->simulation_ = std::move(*simulation.value);
+
+  Result<engine::IdentificationSettings> identification = engine::load_identification_settings(
+      models / std::string(engine::kIdentificationSettingsFile));
+  dsl::render(err, identification.diagnostics, "");
+  if (!identification.ok()) {
+    exit_code = kExitInvalidInput;
+    return nullptr;
+  }
+  Result<engine::TrunkImpedanceEstimator> estimator = engine::TrunkImpedanceEstimator::make(
+      *run->map_, *identification.value, run->simulation_->spec().period_s);
+  dsl::render(err, estimator.diagnostics, "");
+  if (!estimator.ok()) {
+    exit_code = kExitInvalidInput;
+    return nullptr;
+  }
+  run->identification_.emplace(std::move(*estimator.value));
   exit_code = kExitOk;
   return run;
 }
@@ -187,7 +203,7 @@ bool PreparedRun::start_recording(std::ostream& err) {
 
 engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
                                     engine::TelemetrySink* also) {
-  SessionSink session(*recorder_);
+  SessionSink session(*recorder_, identification_ ? &*identification_ : nullptr);
   TeeSink sink(session, also);
   engine::LoopSettings settings;
   settings.realtime = options_.realtime;

@@ -16,6 +16,7 @@
 
 #include "app/command.hpp"
 #include "dsl/dsl.hpp"
+#include "engine/identification/trunk_impedance_estimator.hpp"
 #include "engine/loop/operator_commands.hpp"
 #include "engine/loop/simulation.hpp"
 #include "engine/loop/therapy_loop.hpp"
@@ -85,6 +86,8 @@ class PreparedRun {
   std::optional<engine::PadConsistentKinematicMap> map_;
   std::string script_text_;
   std::unique_ptr<engine::Simulation> simulation_;
+  /// Eq. 5 on the session's ticks, through the map the references follow (docs/force.md).
+  std::optional<engine::TrunkImpedanceEstimator> identification_;
   std::unique_ptr<sessions::SessionRecorder> recorder_;
   bool realtime_priority_ = false;
 };

@@ -507,8 +507,28 @@ std::string clinical_text(const ClinicalSummary& s) {
   if (s.plan_known) line("  limit          " + limits);
   line(fmt::format("  force holds {} ({:.1f} s in all), abandoned movements {}", s.force_holds,
                    s.force_hold_s, s.abandoned_movements));
-  if (!s.identified_stiffness.is_null())
+  if (s.identified_stiffness.is_object()) {
+    // The event's details (app/session_sink.cpp): a number or null per axis, the reason beside a
+    // null, in N·m/deg.
+    const nlohmann::json& k = s.identified_stiffness;
+    const nlohmann::json& reasons = k.value("reasons", nlohmann::json::object());
+    std::string text = "  identified stiffness (eq. 5):";
+    for (const TrunkAxis axis : kTrunkAxes) {
+      const std::string name{axis_name(axis)};
+      if (k.contains(name) && k[name].is_number())
+        text += fmt::format(" {} {:.3f} N·m/deg;", name, k[name].get<double>());
+      else
+        text +=
+            fmt::format(" {} none ({});", name,
+                        reasons.is_object() && reasons.contains(name) && reasons[name].is_string()
+                            ? reasons[name].get<std::string>()
+                            : "no figure");
+    }
+    text.pop_back();
+    line(text);
+  } else if (!s.identified_stiffness.is_null()) {
     line("  identified stiffness " + s.identified_stiffness.dump());
+  }
   line("");
   if (s.events.empty()) {
     line("Events            none: the therapy ran without a pause, hold or stop");

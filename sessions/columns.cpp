@@ -135,6 +135,12 @@ std::span<StandardColumnIds::Id> StandardColumnIds::of(StandardColumn group) {
       return true_pad_N;
     case StandardColumn::trunk_deg:
       return trunk_deg;
+    case StandardColumn::posture_deg:
+      return posture_deg;
+    case StandardColumn::stiffness_N_m_per_deg:
+      return stiffness_N_m_per_deg;
+    case StandardColumn::damping_N_m_s_per_deg:
+      return damping_N_m_s_per_deg;
   }
   return {};
 }

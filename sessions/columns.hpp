@@ -162,6 +162,9 @@ enum class StandardColumn : std::uint8_t {
   true_vel_deg_s,
   true_pad_N,
   trunk_deg,
+  posture_deg,
+  stiffness_N_m_per_deg,
+  damping_N_m_s_per_deg,
 };
 enum class ColumnSpan : std::uint8_t { one, joint, pad, axis, term };
 
@@ -222,6 +225,17 @@ inline constexpr std::array kStandardColumns{
                        ColumnType::f32, "N", ColumnSource::simulation_truth},
     StandardColumnInfo{StandardColumn::trunk_deg, "trunk_deg", "trunk_", "_deg", ColumnSpan::axis,
                        ColumnType::f32, "deg", ColumnSource::simulation_truth},
+    // The identification of eq. 5 (engine/identification, docs/force.md): the posture measured
+    // from the column's joints, and the trunk's stiffness and damping per axis as identified so
+    // far (NaN while an axis is not excited, not observed, or its damping not determined).
+    StandardColumnInfo{StandardColumn::posture_deg, "posture_deg", "posture_", "_deg",
+                       ColumnSpan::axis, ColumnType::f32, "deg", ColumnSource::every_plant},
+    StandardColumnInfo{StandardColumn::stiffness_N_m_per_deg, "stiffness_N_m_per_deg", "stiffness_",
+                       "_N_m_per_deg", ColumnSpan::axis, ColumnType::f32, "N·m/deg",
+                       ColumnSource::every_plant},
+    StandardColumnInfo{StandardColumn::damping_N_m_s_per_deg, "damping_N_m_s_per_deg", "damping_",
+                       "_N_m_s_per_deg", ColumnSpan::axis, ColumnType::f32, "N·m·s/deg",
+                       ColumnSource::every_plant},
 };
 static_assert(is_enum_table(kStandardColumns), "kStandardColumns: one row per StandardColumn");
 
@@ -261,6 +275,7 @@ struct StandardColumnIds {
   PerJoint true_deg, true_vel_deg_s;
   PerPad true_pad_N;
   PerAxis trunk_deg;
+  PerAxis posture_deg, stiffness_N_m_per_deg, damping_N_m_s_per_deg;
   std::array<Id, kControlTermCount> term_duty;  ///< kControlTerms order
 
   /// The ids of one group, span_size(its span) of them.

@@ -33,6 +33,7 @@ enum class EventKind : std::uint8_t {
   restart_refused,
   attach,
   attach_refused,
+  stiffness_identified,
 };
 
 struct EventKindInfo {
@@ -77,6 +78,10 @@ inline constexpr std::array kEventKinds{
                   "the attach check before the first movement, passed or skipped by an engineer"},
     EventKindInfo{EventKind::attach_refused, "attach_refused", true,
                   "the attach check failed: the therapy does not start"},
+    // Its details are the report's `identified_stiffness` (the last one counts): logged when an
+    // axis is first identified, every 30 s after, and when the drive is cut.
+    EventKindInfo{EventKind::stiffness_identified, "stiffness_identified", false,
+                  "the patient's trunk stiffness per axis as identified so far (eq. 5)"},
 };
 static_assert(is_enum_table(kEventKinds), "kEventKinds: one row per EventKind, in order");
 

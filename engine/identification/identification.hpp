@@ -5,5 +5,5 @@
 #include "engine/identification/forgetting_least_squares.hpp"
 #include "engine/identification/identification_settings.hpp"
 #include "engine/identification/state_variable_filter.hpp"
-#include "engine/identification/trunk_impedance_estimator.hpp"
 #include "engine/identification/telemetry_feed.hpp"
+#include "engine/identification/trunk_impedance_estimator.hpp"

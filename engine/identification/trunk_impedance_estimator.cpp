@@ -28,14 +28,22 @@ Result<TrunkImpedanceEstimator> TrunkImpedanceEstimator::make(
   const Eigen::Matrix<double, 5, 3> far = column_rows(TrunkPosture{40.0, 15.0, 15.0});
   if ((far - c).cwiseAbs().maxCoeff() > 1e-3)
     return Result<TrunkImpedanceEstimator>::failure(
-        {Diagnostic{Severity::error, {}, 0, 0, 1,
+        {Diagnostic{Severity::error,
+                    {},
+                    0,
+                    0,
+                    1,
                     "the kinematic map's column rows are not affine in the posture: the measured "
                     "posture cannot be read off the column",
                     {}}});
   const Eigen::Matrix3d normal = c.transpose() * c;
   if (std::abs(normal.determinant()) < 1e-9)
     return Result<TrunkImpedanceEstimator>::failure({Diagnostic{
-        Severity::error, {}, 0, 0, 1,
+        Severity::error,
+        {},
+        0,
+        0,
+        1,
         "the kinematic map's column does not move on every trunk axis: no posture to identify",
         {}}});
   return Result<TrunkImpedanceEstimator>::success(

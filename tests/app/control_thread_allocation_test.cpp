@@ -17,6 +17,7 @@
 
 #include "app/session_sink.hpp"
 #include "dsl/dsl.hpp"
+#include "engine/identification/trunk_impedance_estimator.hpp"
 #include "engine/loop/simulation.hpp"
 #include "engine/loop/therapy_loop.hpp"
 #include "engine/plant/pad_consistent_kinematic_map.hpp"
@@ -198,7 +199,11 @@ class ControlThreadAllocations : public ::testing::Test {
     const sessions::Status created = sessions::SessionRecorder::create(
         root_, info, sessions::standard_columns({.simulation_truth = true}), {}, recorder);
     EXPECT_TRUE(created.ok()) << created.error;
-    app::SessionSink session_sink(*recorder);
+    // The identification of eq. 5 on the same ticks, as `dorsa run` feeds it.
+    Result<engine::TrunkImpedanceEstimator> identification =
+        engine::TrunkImpedanceEstimator::make(*map.value, engine::IdentificationSettings{}, 0.01);
+    EXPECT_TRUE(identification.ok());
+    app::SessionSink session_sink(*recorder, &*identification.value);
     CountingSink sink(session_sink);
     engine::OperatorCommands commands;
 

@@ -144,6 +144,42 @@ TEST_F(RunCommand, ATherapyRunsToItsEndAndIsRecordedAsAPrivateSession) {
   EXPECT_EQ(figures["joints"].size(), 23u);
 }
 
+// Eq. 5 through the real `dorsa run` and `dorsa report`: a flexion-only therapy identifies the
+// flexion stiffness and says why the other two axes have none (docs/force.md, docs/reports.md).
+TEST_F(RunCommand, TheReportCarriesTheIdentifiedStiffnessOrWhyThereIsNone) {
+  const fs::path path = dir_ / "flexion.dorsa";
+  std::ofstream(path) << "therapy \"flexion\"\nflexion 25 deg in 9 s\nneutral in 9 s\nhold 1 s\n";
+  const ProcessResult r = run({"run", path.string(), "--sim", "--body", "firm", "--sessions",
+                               sessions_.string(), "--seed", "3"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const fs::path folder = last_line(r.out);
+  EXPECT_TRUE(has_event(events(folder), "stiffness_identified"));
+
+  const ProcessResult json = run({"report", folder.string(), "--json"});
+  ASSERT_EQ(json.status, 0) << json.err;
+  const nlohmann::json report = nlohmann::json::parse(json.out, nullptr, false);
+  ASSERT_TRUE(report.is_object()) << json.out;
+  const nlohmann::json& k = report["clinical"]["identified_stiffness"];
+  ASSERT_TRUE(k.is_object()) << report["clinical"].dump(2);
+  ASSERT_TRUE(k["flexion"].is_number()) << k.dump(2);
+  // The firm dummy: 0.50 N·m/deg along the map's flexion (tests/identification computes it from
+  // the body's file); here only that the figure is the firm's order, not a soft body's.
+  EXPECT_GT(k["flexion"].get<double>(), 0.3);
+  EXPECT_LT(k["flexion"].get<double>(), 0.7);
+  for (const char* axis : {"side_flexion", "rotation"}) {
+    EXPECT_TRUE(k[axis].is_null()) << axis;
+    const std::string reason = k["reasons"].value(axis, "");
+    EXPECT_EQ(reason.rfind("not excited: ", 0), 0u) << reason;
+  }
+
+  const ProcessResult text = run({"report", folder.string()});
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("identified stiffness (eq. 5): flexion 0."), std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find("rotation none (not excited: rotation spanned"), std::string::npos)
+      << text.out;
+}
+
 TEST_F(RunCommand, APatientsSessionsAreFiledUnderTheirId) {
   const std::string profile = script("p.toml",
                                      "id = \"p0042\"\nname = \"Test Patient\"\n\n[maxima]\n"

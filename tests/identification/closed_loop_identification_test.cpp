@@ -14,9 +14,8 @@
 #include <numbers>
 #include <string>
 
-#include <gtest/gtest.h>
-
 #include <Eigen/Geometry>
+#include <gtest/gtest.h>
 
 #include "engine/identification/identification.hpp"
 #include "engine/loop/simulation.hpp"
@@ -74,8 +73,8 @@ Eigen::Vector3d true_stiffness(const Body& body) {
   const double h_rad = 0.5 * kDeg;
   const double g = 9.81;
   for (int axis = 0; axis < 2; ++axis) {
-    const Eigen::Vector3d about =
-        axis == 0 ? Eigen::Vector3d(Eigen::Vector3d::UnitY()) : Eigen::Vector3d(-Eigen::Vector3d::UnitX());
+    const Eigen::Vector3d about = axis == 0 ? Eigen::Vector3d(Eigen::Vector3d::UnitY())
+                                            : Eigen::Vector3d(-Eigen::Vector3d::UnitX());
     const double lumbar = axis == 0 ? share("alpha1", 0) : share("alpha2", 1);
     const double thoracic = axis == 0 ? share("alpha3", 0) : share("alpha4", 1);
     const auto potential = [&](double psi_rad) {
@@ -86,8 +85,8 @@ Eigen::Vector3d true_stiffness(const Body& body) {
           r1 * (Eigen::Vector3d(0.0, 0.0, body.lumbar_length_m) + r2 * body.thoracic.com_m);
       return g * (body.lumbar.mass_kg * lumbar_com.z() + body.thoracic.mass_kg * thoracic_com.z());
     };
-    const double second = (potential(h_rad) - 2.0 * potential(0.0) + potential(-h_rad)) /
-                          (h_rad * h_rad);  // N·m/rad
+    const double second =
+        (potential(h_rad) - 2.0 * potential(0.0) + potential(-h_rad)) / (h_rad * h_rad);  // N·m/rad
     k[axis] += (1.0 - body.gravity_compensation) * second * kDeg;
   }
   return k;
@@ -131,11 +130,11 @@ Identified identify(const std::string& body_name, bool guarding, std::uint64_t s
   spec.plant.seed = seed;
   spec.plant.guarding = guarding;
   auto simulation = require(Simulation::prepare(plan, pad_map(), spec), "simulation");
-  const IdentificationSettings settings = require(
-      load_identification_settings(models_dir() / std::string(kIdentificationSettingsFile)),
-      "models/identification.toml");
-  TrunkImpedanceEstimator estimator = require(
-      TrunkImpedanceEstimator::make(pad_map(), settings, spec.period_s), "the estimator");
+  const IdentificationSettings settings =
+      require(load_identification_settings(models_dir() / std::string(kIdentificationSettingsFile)),
+              "models/identification.toml");
+  TrunkImpedanceEstimator estimator =
+      require(TrunkImpedanceEstimator::make(pad_map(), settings, spec.period_s), "the estimator");
   IdentifyingSink sink(estimator, truth);
   OperatorCommands commands;
   Identified out;

@@ -5,9 +5,8 @@
 #include <numbers>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include <Eigen/Dense>
+#include <gtest/gtest.h>
 
 #include "engine/identification/identification.hpp"
 #include "engine/trajectory/linear_kinematic_map.hpp"
@@ -37,7 +36,8 @@ class Movements {
     next();
   }
   void at(double t, Eigen::Vector3d& p, Eigen::Vector3d& v, Eigen::Vector3d& a) {
-    while (t >= start_ + move_s_ + hold_s_) next();
+    while (t >= start_ + move_s_ + hold_s_)
+      next();
     const double s = std::min(1.0, (t - start_) / move_s_);
     const Eigen::Vector3d d = to_ - from_;
     const double w = std::numbers::pi / move_s_;
@@ -53,7 +53,8 @@ class Movements {
     start_ += move_s_ + hold_s_;
     from_ = to_;
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int i = 0; i < 3; ++i) to_[i] = amplitude_[static_cast<std::size_t>(i)] * u(rng_);
+    for (int i = 0; i < 3; ++i)
+      to_[i] = amplitude_[static_cast<std::size_t>(i)] * u(rng_);
     move_s_ = std::uniform_real_distribution<double>(2.5, 8.0)(rng_);
     hold_s_ = std::uniform_real_distribution<double>(0.5, 3.0)(rng_);
   }
@@ -66,9 +67,9 @@ class Movements {
 /// Drives the estimator for `seconds`: joints from the map with 0.1° quantization and noise,
 /// τ_r the minimum-norm joint torques whose axis moments are the trunk's resistance (plus noise
 /// of `torque_noise_N_m` RMS on every joint).
-void drive(TrunkImpedanceEstimator& estimator, const LinearKinematicMap& map,
-           Movements& movements, const Trunk& trunk, double from_s, double seconds,
-           std::mt19937& rng, double torque_noise_N_m) {
+void drive(TrunkImpedanceEstimator& estimator, const LinearKinematicMap& map, Movements& movements,
+           const Trunk& trunk, double from_s, double seconds, std::mt19937& rng,
+           double torque_noise_N_m) {
   const PostureJacobian jacobian = posture_jacobian(map, kNeutral);
   const Eigen::Matrix<double, kJointCount, 3> lift =
       jacobian * (jacobian.transpose() * jacobian).inverse();
@@ -83,7 +84,8 @@ void drive(TrunkImpedanceEstimator& estimator, const LinearKinematicMap& map,
                                        trunk.damping.cwiseProduct(v) +
                                        trunk.inertia.cwiseProduct(a) + trunk.offset;
     JointVector tau = -lift * resistance;
-    for (Eigen::Index j = 0; j < tau.size(); ++j) tau[j] += torque_noise_N_m * noise(rng);
+    for (Eigen::Index j = 0; j < tau.size(); ++j)
+      tau[j] += torque_noise_N_m * noise(rng);
     estimator.update({q, tau, true});
   }
 }
@@ -114,7 +116,8 @@ TEST(ForgettingLeastSquares, RecoversKnownParametersUnderNoise) {
 
 TEST(ForgettingLeastSquares, CovarianceStaysBoundedWithoutExcitation) {
   ForgettingLeastSquares<2> fit(0.99, 1.0);
-  for (int k = 0; k < 200000; ++k) fit.update(Eigen::Vector2d(0.0, 1.0), 3.0);
+  for (int k = 0; k < 200000; ++k)
+    fit.update(Eigen::Vector2d(0.0, 1.0), 3.0);
   EXPECT_LE(fit.covariance().trace(), 2.0 + 1e-9);
   EXPECT_TRUE(fit.parameters().allFinite());
   EXPECT_NEAR(fit.parameters()[1], 3.0, 1e-4);
@@ -227,9 +230,9 @@ TEST(IdentificationSettings, ReadsKeysAndRejectsMistakes) {
 }
 
 TEST(IdentificationSettings, TheShippedFileReads) {
-  const auto shipped = load_identification_settings(std::filesystem::path(DORSA_SOURCE_DIR) /
-                                                    "models" /
-                                                    std::string(kIdentificationSettingsFile));
+  const auto shipped =
+      load_identification_settings(std::filesystem::path(DORSA_SOURCE_DIR) / "models" /
+                                   std::string(kIdentificationSettingsFile));
   ASSERT_TRUE(shipped.ok()) << (shipped.diagnostics.empty() ? "" : shipped.diagnostics[0].message);
 }
 

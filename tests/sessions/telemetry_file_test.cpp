@@ -59,9 +59,10 @@ TEST(TelemetryFile, HeaderDescribesEveryColumn) {
   EXPECT_EQ(scan.frames, 1000u);
   EXPECT_EQ(n, 1000u);
   EXPECT_EQ(scan.corrupt_frames + scan.torn_bytes + scan.missing_seq, 0u);
-  // 188 standard columns with truth (the five term_*_duty among them): 8 + 187 × 4 bytes of
+  // 197 standard columns with truth (the five term_*_duty, the nine of the identification among
+  // them): 8 + 196 × 4 bytes of
   // record, 8 of framing.
-  EXPECT_EQ(frame_bytes(file.schema()), 8u + 187u * 4u + 8u);
+  EXPECT_EQ(frame_bytes(file.schema()), 8u + 196u * 4u + 8u);
 }
 
 TEST(TelemetryFile, TornTailIsDroppedAndCorruptFramesSkipped) {
