@@ -9,6 +9,7 @@
 // the trunk along every axis, make the body follow the column: they add under 1 % in series),
 // and for a foam dummy, which carries nothing, gravity's negative stiffness: the second
 // derivative of the trunk's potential energy along that bend.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -96,6 +97,7 @@ struct Identified {
   TrunkImpedance axes;
   std::array<double, 3> converged_s{};  ///< from then on within the tolerance (−1: never)
   LoopResult result;
+  double measured_error_deg = 0.0, planned_error_deg = 0.0;
 };
 
 /// Feeds the estimator from the loop's ticks, as the session sink does.
@@ -105,6 +107,14 @@ class IdentifyingSink final : public TelemetrySink {
       : estimator_(estimator), truth_(truth) {}
   void record(const TickTelemetry& tick) noexcept override {
     estimator_.update(identification_sample(tick));
+    // Which posture is the body's: the one measured off the column, or the planned one?
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double truth = tick.truth.trunk[kTrunkAxes[a]];
+      measured_error_deg =
+          std::max(measured_error_deg, std::abs(estimator_.axes()[a].posture_deg - truth));
+      planned_error_deg =
+          std::max(planned_error_deg, std::abs(tick.planned[kTrunkAxes[a]] - truth));
+    }
     for (int a = 0; a < 3; ++a) {
       const double k = estimator_.axes()[static_cast<std::size_t>(a)].stiffness_N_m_per_deg;
       const bool within = std::abs(k - truth_[a]) <= kTolerance * std::abs(truth_[a]);
@@ -115,6 +125,7 @@ class IdentifyingSink final : public TelemetrySink {
   }
   void event(double, LoopEventKind, std::string_view) noexcept override {}
   std::array<double, 3> converged_{-1.0, -1.0, -1.0};
+  double measured_error_deg = 0.0, planned_error_deg = 0.0;  ///< max |ψ − trunk truth|
 
  private:
   TrunkImpedanceEstimator& estimator_;
@@ -141,6 +152,8 @@ Identified identify(const std::string& body_name, bool guarding, std::uint64_t s
   out.result = simulation->run(sink, commands, LoopSettings{});
   out.axes = estimator.axes();
   out.converged_s = sink.converged_;
+  out.measured_error_deg = sink.measured_error_deg;
+  out.planned_error_deg = sink.planned_error_deg;
   return out;
 }
 
@@ -160,6 +173,12 @@ TEST_P(ClosedLoopIdentification, IdentifiesTheBodysStiffnessOnEveryAxis) {
   const Eigen::Vector3d truth = true_stiffness(body);
   const Identified id = identify(std::string(c.body), c.guarding, 1, truth);
   EXPECT_EQ(id.result.outcome, LoopOutcome::completed);
+  std::fprintf(stderr,
+               "%-10s posture off the column within %.2f deg of the body's, the planned within "
+               "%.2f deg\n",
+               std::string(c.body).c_str(), id.measured_error_deg, id.planned_error_deg);
+  // The regressor must be the body's posture: the measured one is, the planned one lags.
+  EXPECT_LT(id.measured_error_deg, id.planned_error_deg);
   for (std::size_t a = 0; a < 3; ++a) {
     const AxisImpedance& axis = id.axes[a];
     const auto i = static_cast<Eigen::Index>(a);
