@@ -1,8 +1,8 @@
 // The identification's cost per tick (TrunkImpedanceEstimator::update) against the baseline of
 // the same run, the default controller's tick for all 23 joints (ControllerSet::step):
 //
-//   build/bench/identification/identification_bench --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only
+//   build/bench/identification/identification_bench --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only    (one command line)
 //
 // The posture moves 10 deg/s on two axes, as in a therapy, so ∂Θ/∂ψ is re-evaluated every tenth
 // tick or so (six evaluations of the map); with the pad-keeping map that dominates the mean.
