@@ -1,0 +1,99 @@
+#include "engine/force/force_yield.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dorsa::engine {
+
+PadForces yield_excess_N(const PadForces& interaction_N, const PadForces& limit_N,
+                         double fraction) {
+  PadForces excess{};
+  for (std::size_t p = 0; p < kPadCount; ++p) {
+    const double threshold = fraction * limit_N[p];
+    const double magnitude = std::abs(interaction_N[p]);
+    // By magnitude, as the supervisor judges it: a strap pulling the body loads it as much as a
+    // pad pressing, and its virtual work has the reading's sign.
+    if (magnitude > threshold) excess[p] = std::copysign(magnitude - threshold, interaction_N[p]);
+  }
+  return excess;
+}
+
+PostureVector generalized_force_N_m(const PadForces& force_N, const PadTorqueArms& arms_m,
+                                    const PostureJacobian& jacobian) {
+  Eigen::Matrix<double, static_cast<int>(kPadCount), 1> f;
+  for (std::size_t p = 0; p < kPadCount; ++p) f[static_cast<Eigen::Index>(p)] = force_N[p];
+  // τ_r = Jᵀ f_ext (eq. 1), then the virtual work of τ_r over a posture change δψ is
+  // τ_rᵀ (∂Θ/∂ψ) δψ: the generalized force is (∂Θ/∂ψ)ᵀ τ_r. ∂Θ/∂ψ in deg/deg is rad/rad, so
+  // the result is N·m about each axis.
+  const JointVector torque_N_m = arms_m * f;
+  return jacobian.transpose() * torque_N_m;
+}
+
+ForceYield::ForceYield(const ForceSettings& settings)
+    : settings_(settings),
+      impedance_(ImpedanceParameters{settings.inertia_N_m_s2_per_deg,
+                                     settings.damping_N_m_s_per_deg,
+                                     settings.stiffness_N_m_per_deg},
+                 settings.max_yield_deg) {}
+
+void ForceYield::reset() {
+  impedance_.reset();
+  in_episode_ = false;
+  abandoned_ = false;
+  held_s_ = 0.0;
+  peak_offset_deg_ = 0.0;
+}
+
+ForceYieldOutput ForceYield::step(const ForceYieldInput& in) {
+  ForceYieldOutput out;
+  for (std::size_t p = 0; p < kPadCount; ++p) {
+    const double share =
+        in.force_limit_N[p] > 0.0 ? std::abs(in.interaction_force_N[p]) / in.force_limit_N[p] : 0.0;
+    if (share > out.worst_share) {
+      out.worst_share = share;
+      out.worst_pad = p;
+      out.worst_N = std::abs(in.interaction_force_N[p]);
+    }
+  }
+  if (!settings_.yield) return out;
+
+  const PadForces excess =
+      yield_excess_N(in.interaction_force_N, in.force_limit_N, settings_.yield_fraction);
+  out.engaged = out.worst_share > settings_.yield_fraction;
+  // Eq. 4 with f_ext the excess's generalized force: inside the threshold f_ext = 0 and Δ
+  // relaxes back to the plan along the same impedance.
+  const PostureVector force_N_m = out.engaged
+                                      ? generalized_force_N_m(excess, in.pad_torque_arm_m, in.jacobian)
+                                      : PostureVector::Zero();
+  out.bounded = impedance_.step(force_N_m, in.dt_s);
+  const ImpedanceState& s = impedance_.state();
+  // Δ in posture degrees to the joints: (∂Θ/∂ψ)·Δ, and its rates with the same Jacobian (its own
+  // change, dG/dt·Δ, is second order in the small offset and left out).
+  out.offset_deg = in.jacobian * s.offset_deg;
+  out.velocity_deg_s = in.jacobian * s.rate_deg_s;
+  out.acceleration_deg_s2 = in.jacobian * s.acceleration_deg_s2;
+
+  // Plan time: full speed up to the yield threshold, standing still from the stall threshold
+  // (linear in between): the movement does not push further into a pad near its limit, and
+  // goes on by itself once the force falls.
+  const double span = settings_.stall_fraction - settings_.yield_fraction;
+  out.rate_ceiling = std::clamp(1.0 - (out.worst_share - settings_.yield_fraction) / span, 0.0, 1.0);
+
+  if (out.engaged) in_episode_ = true;
+  if (in_episode_) {
+    peak_offset_deg_ = std::max(peak_offset_deg_, s.offset_deg.cwiseAbs().maxCoeff());
+    // Held: the time at the stall threshold since the forces last fell under the yield
+    // threshold (an elastic body hovering at the stall counts on; a released pad starts afresh).
+    if (out.worst_share >= settings_.stall_fraction) held_s_ += in.dt_s;
+    if (!out.engaged) held_s_ = 0.0;
+    if (!out.engaged && impedance_.at_rest(0.05, 0.05)) in_episode_ = false;
+  }
+  out.held_s = held_s_;
+  if (held_s_ > settings_.abandon_after_s && !abandoned_) {
+    out.abandon = true;
+    abandoned_ = true;
+  }
+  return out;
+}
+
+}  // namespace dorsa::engine
