@@ -23,7 +23,7 @@ function(dorsa_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(part settings dsl trajectory control plant tools safety identification loop device sessions app console docs)
+foreach(part settings dsl trajectory control plant tools safety identification force loop device sessions app console docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -19,14 +19,17 @@ Result<T> fail_with(Result<U>& failed) {
 
 DeviceRun::DeviceRun(Plan plan, DeviceSpec spec, const JointLimits& limits,
                      engine::ReferenceTrajectory references, engine::NominalOrthosisModel nominal,
-                     engine::ControllerSet controllers, engine::SafetySettings safety)
+                     engine::ControllerSet controllers, engine::SafetySettings safety,
+                     const KinematicMap& map, engine::ForceSettings force)
     : plan_(std::move(plan)),
       spec_(std::move(spec)),
       limits_(limits),
       references_(std::move(references)),
       nominal_(std::move(nominal)),
       controllers_(std::move(controllers)),
-      safety_(safety) {}
+      safety_(safety),
+      map_(&map),
+      force_(force) {}
 
 Result<std::unique_ptr<DeviceRun>> DeviceRun::prepare(const Plan& plan, const KinematicMap& map,
                                                       const DeviceSpec& spec) {
@@ -48,6 +51,9 @@ Result<std::unique_ptr<DeviceRun>> DeviceRun::prepare(const Plan& plan, const Ki
   Result<engine::SafetySettings> safety =
       engine::load_safety_settings(spec.models_dir / std::string(engine::kSafetySettingsFile));
   if (!safety.ok()) return fail_with<Out>(safety);
+  Result<engine::ForceSettings> force =
+      engine::load_force_settings(spec.models_dir / std::string(engine::kForceSettingsFile));
+  if (!force.ok()) return fail_with<Out>(force);
   // A silence of the line is the link watchdog's to judge, in wall time (it rides through up to
   // its time, then faults with the link's own reason). Counted in ticks it would misjudge: a
   // loop that fell behind runs its late ticks back to back, each finding the same frame, so the
@@ -56,9 +62,9 @@ Result<std::unique_ptr<DeviceRun>> DeviceRun::prepare(const Plan& plan, const Ki
   const auto watchdog_ticks =
       static_cast<std::uint32_t>(std::ceil(spec.link.watchdog_s / spec.link.period_s));
   judged.max_stale_frames = std::max(judged.max_stale_frames, 10 * watchdog_ticks);
-  return Result<Out>::success(
-      Out(new DeviceRun(plan, spec, map.limits(), std::move(*references.value),
-                        std::move(*nominal.value), std::move(*controllers.value), judged)));
+  return Result<Out>::success(Out(new DeviceRun(
+      plan, spec, map.limits(), std::move(*references.value), std::move(*nominal.value),
+      std::move(*controllers.value), judged, map, *force.value)));
 }
 
 ConnectStatus DeviceRun::connect() {
@@ -77,8 +83,8 @@ engine::LoopResult DeviceRun::run(engine::TelemetrySink& sink, engine::OperatorC
   settings.realtime = true;
   engine::SafetySupervisor supervisor(safety_, limits_);
   link_->start();
-  const engine::LoopParts parts{plan_,        references_, *link_, nullptr, nominal_,
-                                controllers_, supervisor,  sink,   commands};
+  const engine::LoopParts parts{plan_,      references_, *link_,   nullptr, nominal_, controllers_,
+                                supervisor, sink,        commands, map_,    &force_};
   return engine::run_therapy(parts, settings);
 }
 

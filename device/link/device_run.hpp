@@ -12,6 +12,7 @@
 #include "dsl/plan/kinematic_map.hpp"
 #include "dsl/plan/plan.hpp"
 #include "engine/control/controller_set.hpp"
+#include "engine/force/force_settings.hpp"
 #include "engine/loop/therapy_loop.hpp"
 #include "engine/plant/nominal_orthosis_model.hpp"
 #include "engine/safety/safety_supervisor.hpp"
@@ -35,7 +36,8 @@ struct ConnectStatus {
 
 class DeviceRun {
  public:
-  /// Loads everything the spec names (no I/O on the port yet). Errors as diagnostics.
+  /// Loads everything the spec names (no I/O on the port yet). Errors as diagnostics. `map` must
+  /// outlive the run: the force yield and the return to neutral evaluate it.
   [[nodiscard]] static Result<std::unique_ptr<DeviceRun>> prepare(const Plan& plan,
                                                                   const KinematicMap& map,
                                                                   const DeviceSpec& spec);
@@ -56,7 +58,8 @@ class DeviceRun {
  private:
   DeviceRun(Plan plan, DeviceSpec spec, const JointLimits& limits,
             engine::ReferenceTrajectory references, engine::NominalOrthosisModel nominal,
-            engine::ControllerSet controllers, engine::SafetySettings safety);
+            engine::ControllerSet controllers, engine::SafetySettings safety,
+            const KinematicMap& map, engine::ForceSettings force);
 
   Plan plan_;
   DeviceSpec spec_;
@@ -65,6 +68,8 @@ class DeviceRun {
   engine::NominalOrthosisModel nominal_;
   engine::ControllerSet controllers_;
   engine::SafetySettings safety_;
+  const KinematicMap* map_;
+  engine::ForceSettings force_;
   std::unique_ptr<MasterLink> link_;
 };
 

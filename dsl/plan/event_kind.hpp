@@ -34,6 +34,10 @@ enum class EventKind : std::uint8_t {
   attach,
   attach_refused,
   stiffness_identified,
+  force_yield,
+  force_yield_end,
+  movement_abandoned,
+  returned_to_neutral,
 };
 
 struct EventKindInfo {
@@ -82,6 +86,15 @@ inline constexpr std::array kEventKinds{
     // axis is first identified, every 30 s after, and when the drive is cut.
     EventKindInfo{EventKind::stiffness_identified, "stiffness_identified", false,
                   "the patient's trunk stiffness per axis as identified so far (eq. 5)"},
+    EventKindInfo{EventKind::force_yield, "force_yield", false,
+                  "a pad force passed the yield threshold: the reference gives way (eq. 4)"},
+    EventKindInfo{EventKind::force_yield_end, "force_yield_end", false,
+                  "the forces are back under the yield threshold and the reference on the plan"},
+    EventKindInfo{EventKind::movement_abandoned, "movement_abandoned", false,
+                  "held at the force limit too long: the movement is not completed and the "
+                  "orthosis returns to neutral"},
+    EventKindInfo{EventKind::returned_to_neutral, "returned_to_neutral", false,
+                  "back at neutral after an abandoned movement; the plan goes on or ends"},
 };
 static_assert(is_enum_table(kEventKinds), "kEventKinds: one row per EventKind, in order");
 

@@ -17,7 +17,9 @@ enum class LoopMode : std::int32_t {
   paused = 1,
   stopping = 2,
   stopped = 3,
-  restarting = 4
+  restarting = 4,
+  yielding = 5,
+  returning = 6
 };
 
 struct LoopModeInfo {
@@ -37,6 +39,12 @@ inline constexpr std::array kLoopModes{
     LoopModeInfo{LoopMode::stopped, "stopped", "at rest after a stop; nothing moves"},
     LoopModeInfo{LoopMode::restarting, "restarting",
                  "after a stop, ramping from the measured posture back onto the reference"},
+    LoopModeInfo{LoopMode::yielding, "yielding",
+                 "a pad force near its limit: the reference gives way through eq. 4 and plan "
+                 "time slows (docs/force.md)"},
+    LoopModeInfo{LoopMode::returning, "returning",
+                 "an abandoned movement: the orthosis returns to neutral along a minimum-jerk "
+                 "profile"},
 };
 static_assert(is_enum_table(kLoopModes), "kLoopModes: one row per LoopMode, in order");
 

@@ -9,5 +9,5 @@ add_library(dorsa_engine_force STATIC
 )
 target_include_directories(dorsa_engine_force PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_force
-  PUBLIC dorsa_plan dorsa_settings Eigen3::Eigen
+  PUBLIC dorsa_plan dorsa_settings dorsa_engine_trajectory Eigen3::Eigen
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus dorsa_warnings)

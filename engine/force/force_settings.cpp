@@ -19,10 +19,8 @@ Result<ForceSettings> read(settings::SettingsFile file) {
         {settings::table(
             "force",
             {settings::boolean("yield", s.yield).optional(),
-             settings::real("yield_fraction", s.yield_fraction, Range::closed(0.1, 1.0))
-                 .optional(),
-             settings::real("stall_fraction", s.stall_fraction, Range::closed(0.1, 1.5))
-                 .optional(),
+             settings::real("yield_fraction", s.yield_fraction, Range::closed(0.1, 1.0)).optional(),
+             settings::real("stall_fraction", s.stall_fraction, Range::closed(0.1, 1.5)).optional(),
              settings::real("inertia_N_m_s2_per_deg", s.inertia_N_m_s2_per_deg,
                             Range::closed(0.0, 10.0), "N·m·s²/deg")
                  .optional(),

@@ -15,14 +15,14 @@ struct ForceSettings {
   bool yield = true;
   /// A pad's tared force beyond this share of its limit F⁺ drives the impedance (eq. 4's f_ext
   /// is the excess over it), and plan time starts to slow.
-  double yield_fraction = 0.7;
+  double yield_fraction = 0.8;
   /// At this share plan time stands still (linear from 1 at yield_fraction): the movement goes no
   /// further while only the yield gives way.
   double stall_fraction = 0.95;
   /// Eq. 4 per trunk axis, in the posture's degrees: M_m, C_m, K_m.
   double inertia_N_m_s2_per_deg = 0.01;
   double damping_N_m_s_per_deg = 0.2;
-  double stiffness_N_m_per_deg = 0.05;
+  double stiffness_N_m_per_deg = 0.1;
   /// The yield gives way at most this far on any axis; beyond, yielding cannot help (the
   /// supervisor's hold and stop remain).
   double max_yield_deg = 30.0;

@@ -21,26 +21,27 @@ PadForces yield_excess_N(const PadForces& interaction_N, const PadForces& limit_
 PostureVector generalized_force_N_m(const PadForces& force_N, const PadTorqueArms& arms_m,
                                     const PostureJacobian& jacobian) {
   Eigen::Matrix<double, static_cast<int>(kPadCount), 1> f;
-  for (std::size_t p = 0; p < kPadCount; ++p) f[static_cast<Eigen::Index>(p)] = force_N[p];
+  for (std::size_t p = 0; p < kPadCount; ++p)
+    f[static_cast<Eigen::Index>(p)] = force_N[p];
   // τ_r = Jᵀ f_ext (eq. 1), then the virtual work of τ_r over a posture change δψ is
   // τ_rᵀ (∂Θ/∂ψ) δψ: the generalized force is (∂Θ/∂ψ)ᵀ τ_r. ∂Θ/∂ψ in deg/deg is rad/rad, so
   // the result is N·m about each axis.
-  const JointVector torque_N_m = arms_m * f;
-  return jacobian.transpose() * torque_N_m;
+  return axis_torques_N_m(jacobian, arms_m * f);
 }
 
 ForceYield::ForceYield(const ForceSettings& settings)
     : settings_(settings),
-      impedance_(ImpedanceParameters{settings.inertia_N_m_s2_per_deg,
-                                     settings.damping_N_m_s_per_deg,
-                                     settings.stiffness_N_m_per_deg},
-                 settings.max_yield_deg) {}
+      impedance_(
+          ImpedanceParameters{settings.inertia_N_m_s2_per_deg, settings.damping_N_m_s_per_deg,
+                              settings.stiffness_N_m_per_deg},
+          settings.max_yield_deg) {}
 
 void ForceYield::reset() {
   impedance_.reset();
   in_episode_ = false;
   abandoned_ = false;
   held_s_ = 0.0;
+  quiet_s_ = 0.0;
   peak_offset_deg_ = 0.0;
 }
 
@@ -62,9 +63,9 @@ ForceYieldOutput ForceYield::step(const ForceYieldInput& in) {
   out.engaged = out.worst_share > settings_.yield_fraction;
   // Eq. 4 with f_ext the excess's generalized force: inside the threshold f_ext = 0 and Δ
   // relaxes back to the plan along the same impedance.
-  const PostureVector force_N_m = out.engaged
-                                      ? generalized_force_N_m(excess, in.pad_torque_arm_m, in.jacobian)
-                                      : PostureVector::Zero();
+  const PostureVector force_N_m =
+      out.engaged ? generalized_force_N_m(excess, in.pad_torque_arm_m, in.jacobian)
+                  : PostureVector::Zero();
   out.bounded = impedance_.step(force_N_m, in.dt_s);
   const ImpedanceState& s = impedance_.state();
   // Δ in posture degrees to the joints: (∂Θ/∂ψ)·Δ, and its rates with the same Jacobian (its own
@@ -77,16 +78,20 @@ ForceYieldOutput ForceYield::step(const ForceYieldInput& in) {
   // (linear in between): the movement does not push further into a pad near its limit, and
   // goes on by itself once the force falls.
   const double span = settings_.stall_fraction - settings_.yield_fraction;
-  out.rate_ceiling = std::clamp(1.0 - (out.worst_share - settings_.yield_fraction) / span, 0.0, 1.0);
+  out.rate_ceiling =
+      std::clamp(1.0 - (out.worst_share - settings_.yield_fraction) / span, 0.0, 1.0);
 
-  if (out.engaged) in_episode_ = true;
+  if (out.engaged && !in_episode_) in_episode_ = true, peak_offset_deg_ = 0.0;
   if (in_episode_) {
     peak_offset_deg_ = std::max(peak_offset_deg_, s.offset_deg.cwiseAbs().maxCoeff());
     // Held: the time at the stall threshold since the forces last fell under the yield
     // threshold (an elastic body hovering at the stall counts on; a released pad starts afresh).
     if (out.worst_share >= settings_.stall_fraction) held_s_ += in.dt_s;
     if (!out.engaged) held_s_ = 0.0;
-    if (!out.engaged && impedance_.at_rest(0.05, 0.05)) in_episode_ = false;
+    // The episode ends once the forces have stayed under the threshold with Δ at rest for
+    // 0.5 s: a force hovering at the threshold is one episode, not one a tick.
+    quiet_s_ = !out.engaged && impedance_.at_rest(0.05, 0.05) ? quiet_s_ + in.dt_s : 0.0;
+    if (quiet_s_ >= 0.5) in_episode_ = false, quiet_s_ = 0.0;
   }
   out.held_s = held_s_;
   if (held_s_ > settings_.abandon_after_s && !abandoned_) {

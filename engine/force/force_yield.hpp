@@ -18,13 +18,13 @@
 #include "dsl/plan/pads.hpp"
 #include "engine/force/force_settings.hpp"
 #include "engine/force/impedance_yield.hpp"
+#include "engine/trajectory/posture_jacobian.hpp"
 
 namespace dorsa::engine {
 
-/// ∂Θ/∂ψ of a kinematic map at a posture: 23 × 3, deg per deg.
-using PostureJacobian = Eigen::Matrix<double, static_cast<int>(kJointCount), 3>;
 /// ∂τ_r/∂F: the joint torque per newton of each pad's reading (τ_r = Jᵀ f_ext, eq. 1), metres.
-using PadTorqueArms = Eigen::Matrix<double, static_cast<int>(kJointCount), static_cast<int>(kPadCount)>;
+using PadTorqueArms =
+    Eigen::Matrix<double, static_cast<int>(kJointCount), static_cast<int>(kPadCount)>;
 
 /// The signed excess of each pad's interaction force over fraction·limit (0 inside).
 PadForces yield_excess_N(const PadForces& interaction_N, const PadForces& limit_N, double fraction);
@@ -35,8 +35,8 @@ PostureVector generalized_force_N_m(const PadForces& force_N, const PadTorqueArm
                                     const PostureJacobian& jacobian);
 
 struct ForceYieldInput {
-  const PadForces& interaction_force_N;  ///< reading − tare (SafetySupervisor)
-  const PadForces& force_limit_N;        ///< F⁺ of the segment
+  const PadForces& interaction_force_N;   ///< reading − tare (SafetySupervisor)
+  const PadForces& force_limit_N;         ///< F⁺ of the segment
   const PadTorqueArms& pad_torque_arm_m;  ///< at the measured posture (NominalTerms)
   const PostureJacobian& jacobian;        ///< at the plan's posture
   double dt_s = 0.01;
@@ -68,8 +68,8 @@ class ForceYield {
   /// Δ = 0, timers afresh (after an abandon's return or a restart).
   void reset();
 
-  /// An episode lasts from the first tick beyond the yield threshold until every pad is back
-  /// under it and Δ has relaxed to rest.
+  /// An episode lasts from the first tick beyond the yield threshold until every pad has been
+  /// back under it, with Δ at rest, for 0.5 s.
   [[nodiscard]] bool in_episode() const { return in_episode_; }
   [[nodiscard]] const ImpedanceState& state() const { return impedance_.state(); }
   [[nodiscard]] double peak_offset_deg() const { return peak_offset_deg_; }
@@ -81,6 +81,7 @@ class ForceYield {
   bool in_episode_ = false;
   bool abandoned_ = false;
   double held_s_ = 0.0;
+  double quiet_s_ = 0.0;
   double peak_offset_deg_ = 0.0;
 };
 

@@ -16,12 +16,12 @@ using PostureVector = Eigen::Vector3d;
 struct ImpedanceParameters {
   double inertia_N_m_s2_per_deg = 0.01;  ///< M_m (0: first order)
   double damping_N_m_s_per_deg = 0.2;    ///< C_m (> 0)
-  double stiffness_N_m_per_deg = 0.05;   ///< K_m
+  double stiffness_N_m_per_deg = 0.1;    ///< K_m
 };
 
 struct ImpedanceState {
-  PostureVector offset_deg = PostureVector::Zero();          ///< Δ
-  PostureVector rate_deg_s = PostureVector::Zero();          ///< Δ'
+  PostureVector offset_deg = PostureVector::Zero();           ///< Δ
+  PostureVector rate_deg_s = PostureVector::Zero();           ///< Δ'
   PostureVector acceleration_deg_s2 = PostureVector::Zero();  ///< Δ''
 };
 

@@ -44,8 +44,9 @@ void ReturnToNeutral::sample(double elapsed_s, JointVector& position_deg,
 
 double ReturnToNeutral::duration_for(const TrunkPosture& posture, double peak_speed_deg_s,
                                      double min_s) {
-  const double distance_deg = std::max(
-      {std::abs(posture.flexion_deg), std::abs(posture.side_flexion_deg), std::abs(posture.rotation_deg)});
+  const double distance_deg =
+      std::max({std::abs(posture.flexion_deg), std::abs(posture.side_flexion_deg),
+                std::abs(posture.rotation_deg)});
   const double d = peak_speed_deg_s > 0.0 ? 1.875 * distance_deg / peak_speed_deg_s : min_s;
   return std::max(d, min_s);
 }

@@ -1,6 +1,9 @@
 // Therapy time, which can slow to a halt and start again without a jump in the references.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 namespace dorsa::engine {
 
 /// Plan time advances at a rate r ∈ [0, 1] of real time. A pause takes r smoothly from 1 to 0
@@ -23,10 +26,27 @@ class PlanClock {
     rate_derivative_per_s_ = 0.0;
   }
 
+  /// The force yield's limit on the rate (engine/force): running, r goes toward this instead of
+  /// 1, along the same smoothstep ramp, so that slowing for a pad's force never jerks either.
+  void set_rate_ceiling(double ceiling) { ceiling_ = std::clamp(ceiling, 0.0, 1.0); }
+  /// Plan time continues from t_s at rest (rate 0, halted), and ramps up once set running: after
+  /// an abandoned movement's return to neutral, the plan goes on at a segment that starts there.
+  void restart_at(double t_s) {
+    halt_now();
+    plan_time_s_ = t_s;
+    steady_since_s_ = t_s;
+    steady_ticks_ = 0;
+  }
+
   void advance(double dt_s) {
     const double step = ramp_s_ > 0.0 ? dt_s / ramp_s_ : 1.0;
-    progress_ = running_ ? (progress_ + step > 1.0 ? 1.0 : progress_ + step)
-                         : (progress_ - step < 0.0 ? 0.0 : progress_ - step);
+    // The progress that gives the ceiling's rate: the inverse of 3p² − 2p³.
+    const double target = !running_         ? 0.0
+                          : ceiling_ >= 1.0 ? 1.0
+                                            : 0.5 - std::sin(std::asin(1.0 - 2.0 * ceiling_) / 3.0);
+    const double before = progress_;
+    progress_ = progress_ < target ? std::min(target, progress_ + step)
+                                   : std::max(target, progress_ - step);
     const double previous_rate = rate_;
     rate_ = progress_ * progress_ * (3.0 - 2.0 * progress_);
     if (previous_rate == 1.0 && rate_ == 1.0) {
@@ -40,9 +60,12 @@ class PlanClock {
       steady_since_s_ = plan_time_s_;
       steady_ticks_ = 0;
     }
+    // ṙ while the progress slews at full step; 0 once it sits at its target.
+    const double moved = progress_ - before;
     rate_derivative_per_s_ =
-        ramp_s_ > 0.0 && progress_ > 0.0 && progress_ < 1.0
-            ? (running_ ? 1.0 : -1.0) * 6.0 * progress_ * (1.0 - progress_) / ramp_s_
+        ramp_s_ > 0.0 && std::abs(moved) >= step * (1.0 - 1e-9) && progress_ > 0.0 &&
+                progress_ < 1.0
+            ? (moved > 0.0 ? 1.0 : -1.0) * 6.0 * progress_ * (1.0 - progress_) / ramp_s_
             : 0.0;
   }
 
@@ -58,6 +81,7 @@ class PlanClock {
   double progress_ = 1.0;
   double rate_ = 1.0;
   double rate_derivative_per_s_ = 0.0;
+  double ceiling_ = 1.0;
   double plan_time_s_ = 0.0;
   double steady_since_s_ = 0.0;  ///< plan time when the rate last reached 1
   long long steady_ticks_ = 0;   ///< ticks at full rate since then

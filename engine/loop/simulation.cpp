@@ -43,14 +43,17 @@ JointVector alternating_offsets(double error_deg) {
 
 Simulation::Simulation(Plan plan, SimulationSpec spec, const SupervisedMachine& machine,
                        ReferenceTrajectory references, std::unique_ptr<SimulatedOrthosis> plant,
-                       ControllerSet controllers, SafetySettings safety)
+                       ControllerSet controllers, SafetySettings safety, const KinematicMap& map,
+                       ForceSettings force)
     : plan_(std::move(plan)),
       spec_(std::move(spec)),
       machine_(machine),
       references_(std::move(references)),
       plant_(std::move(plant)),
       controllers_(std::move(controllers)),
-      safety_(safety) {}
+      safety_(safety),
+      map_(&map),
+      force_(force) {}
 
 Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const KinematicMap& map,
                                                         const SimulationSpec& spec) {
@@ -74,6 +77,10 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
       spec.safety ? Result<SafetySettings>::success(*spec.safety)
                   : load_safety_settings(spec.models_dir / std::string(kSafetySettingsFile));
   if (!safety.ok()) return fail_with<std::unique_ptr<Simulation>>(safety);
+  Result<ForceSettings> force =
+      spec.force ? Result<ForceSettings>::success(*spec.force)
+                 : load_force_settings(spec.models_dir / std::string(kForceSettingsFile));
+  if (!force.ok()) return fail_with<std::unique_ptr<Simulation>>(force);
   if (!(std::isfinite(spec.initial_error_deg) && spec.initial_error_deg >= 0.0 &&
         spec.initial_error_deg < safety.value->max_tracking_error_deg)) {
     Diagnostic d;
@@ -91,7 +98,7 @@ Result<std::unique_ptr<Simulation>> Simulation::prepare(const Plan& plan, const 
         (*plant.value)->motors()[j].no_load_speed_rad_s() * 180.0 / 3.14159265358979323846;
   return Out::success(std::unique_ptr<Simulation>(new Simulation(
       plan, spec, supervised_machine(map, no_load_deg_s), std::move(*references.value),
-      std::move(*plant.value), std::move(*controllers.value), *safety.value)));
+      std::move(*plant.value), std::move(*controllers.value), *safety.value, map, *force.value)));
 }
 
 LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands,
@@ -102,7 +109,8 @@ LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands,
   }
   SafetySupervisor supervisor(safety_, machine_);
   const LoopParts parts{plan_,        references_, *plant_, plant_.get(), plant_->nominal_model(),
-                        controllers_, supervisor,  sink,    commands};
+                        controllers_, supervisor,  sink,    commands,     map_,
+                        &force_};
   return run_therapy(parts, settings);
 }
 

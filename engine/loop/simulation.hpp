@@ -13,6 +13,7 @@
 #include "dsl/plan/kinematic_map.hpp"
 #include "dsl/plan/plan.hpp"
 #include "engine/control/controller_set.hpp"
+#include "engine/force/force_settings.hpp"
 #include "engine/loop/therapy_loop.hpp"
 #include "engine/plant/simulated_orthosis.hpp"
 #include "engine/safety/safety_supervisor.hpp"
@@ -32,6 +33,8 @@ struct SimulationSpec {
   double initial_error_deg = 0.0;
   /// The supervisor's thresholds for an engineer's study; none: models/safety.toml, as a therapy.
   std::optional<SafetySettings> safety;
+  /// The force part's parameters for an engineer's study; none: models/force.toml.
+  std::optional<ForceSettings> force;
 };
 
 /// The offsets of SimulationSpec::initial_error_deg: +e, −e, +e, … in kJointNames order.
@@ -45,7 +48,8 @@ struct SimulationSpec {
 class Simulation {
  public:
   /// Loads everything the spec names; builds the references of `plan` through `map` (which the
-  /// plan was checked against). Every error of every file is a diagnostic.
+  /// plan was checked against, and which must outlive the simulation: the force yield and the
+  /// return to neutral evaluate it). Every error of every file is a diagnostic.
   [[nodiscard]] static Result<std::unique_ptr<Simulation>> prepare(const Plan& plan,
                                                                    const KinematicMap& map,
                                                                    const SimulationSpec& spec);
@@ -59,6 +63,7 @@ class Simulation {
   [[nodiscard]] SimulatedOrthosis& plant() { return *plant_; }
   [[nodiscard]] const SimulatedOrthosis& plant() const { return *plant_; }
   [[nodiscard]] const SafetySettings& safety() const { return safety_; }
+  [[nodiscard]] const ForceSettings& force() const { return force_; }
   [[nodiscard]] const SimulationSpec& spec() const { return spec_; }
   [[nodiscard]] const JointLimits& joint_limits() const { return machine_.range; }
   [[nodiscard]] const SupervisedMachine& machine() const { return machine_; }
@@ -66,7 +71,8 @@ class Simulation {
  private:
   Simulation(Plan plan, SimulationSpec spec, const SupervisedMachine& machine,
              ReferenceTrajectory references, std::unique_ptr<SimulatedOrthosis> plant,
-             ControllerSet controllers, SafetySettings safety);
+             ControllerSet controllers, SafetySettings safety, const KinematicMap& map,
+             ForceSettings force);
 
   Plan plan_;
   SimulationSpec spec_;
@@ -75,6 +81,8 @@ class Simulation {
   std::unique_ptr<SimulatedOrthosis> plant_;
   ControllerSet controllers_;
   SafetySettings safety_;
+  const KinematicMap* map_;
+  ForceSettings force_;
   bool displaced_ = false;  ///< the initial error is applied once, at the first run
 };
 

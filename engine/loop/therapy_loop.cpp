@@ -2,13 +2,18 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <optional>
 #include <span>
 
 #include <fmt/format.h>
 
+#include "engine/force/force_yield.hpp"
+#include "engine/force/return_to_neutral.hpp"
 #include "engine/loop/plan_clock.hpp"
 #include "engine/safety/restart_ramp.hpp"
 #include "engine/safety/stop_sequence.hpp"
+#include "engine/trajectory/posture_jacobian.hpp"
 
 namespace dorsa::engine {
 namespace {
@@ -44,6 +49,24 @@ JointVector planned_peak_speeds(const ReferenceTrajectory& references, double pe
   return peak;
 }
 
+/// The first segment after `after` that starts at neutral: where a plan goes on after an
+/// abandoned movement has returned there (docs/force.md). None: the plan ends at neutral.
+std::optional<std::size_t> next_from_neutral(const Plan& plan, std::size_t after) {
+  for (std::size_t i = after + 1; i < plan.segments.size(); ++i) {
+    const TrunkPosture& from = plan.segments[i].from;
+    if (std::abs(from.flexion_deg) < 1e-9 && std::abs(from.side_flexion_deg) < 1e-9 &&
+        std::abs(from.rotation_deg) < 1e-9)
+      return i;
+  }
+  return std::nullopt;
+}
+
+double posture_distance_deg(const TrunkPosture& a, const TrunkPosture& b) {
+  return std::max({std::abs(a.flexion_deg - b.flexion_deg),
+                   std::abs(a.side_flexion_deg - b.side_flexion_deg),
+                   std::abs(a.rotation_deg - b.rotation_deg)});
+}
+
 }  // namespace
 
 LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
@@ -58,6 +81,24 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
   RestartRamp restart_ramp;
   PlanClock ramp_clock(safety.protective_stop_s);  // the restart's own time, stoppable alike
   bool on_ramp = false;
+
+  // The hybrid force part (docs/force.md): the yield of eq. 4 in posture space, and the return to
+  // neutral of an abandoned movement, on a clock of its own (a stop slows it like any movement).
+  const ForceSettings force = parts.force != nullptr ? *parts.force : ForceSettings{};
+  const bool yield_on = parts.force != nullptr && force.yield && parts.map != nullptr;
+  ForceYield yield(force);
+  ForceYieldOutput yielded;
+  PostureJacobian jacobian = PostureJacobian::Zero();         // the one in use
+  PostureJacobian jacobian_target = PostureJacobian::Zero();  // the last evaluated
+  TrunkPosture jacobian_at;
+  bool have_jacobian = false;
+  ReturnToNeutral back;
+  PlanClock back_clock(safety.protective_stop_s);
+  bool returning = false;
+  bool abandon_ends_plan = false;
+  std::size_t abandoned_segment = 0;
+  double back_started_s = 0.0;
+  JointVector back_velocity = JointVector::Zero();
 
   // Everything the tick touches is made here, before the first tick.
   ControllerState state;
@@ -126,6 +167,14 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         reference_acceleration * (r * r) + ramp_velocity * ramp_clock.rate_derivative_per_s();
   };
 
+  const auto sample_back = [&] {
+    const double r = back_clock.rate();
+    back.sample(back_clock.plan_time_s(), reference_deg, back_velocity, reference_acceleration);
+    reference_velocity = back_velocity * r;
+    reference_acceleration =
+        reference_acceleration * (r * r) + back_velocity * back_clock.rate_derivative_per_s();
+  };
+
   pacer.start();
   for (std::uint64_t k = 0;; ++k) {
     pacer.wait_for_next_tick();
@@ -156,11 +205,55 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         current ? current->force_limit_N : uniform_pad_forces(kDefaultForceLimit_N);
     if (on_ramp && sequence.powered()) {
       sample_ramp();
+    } else if (returning && sequence.powered()) {
+      sample_back();
     } else if (sequence.powered()) {
       reference_deg = reference.position_deg;
       reference_velocity = reference.velocity_deg_s * rate;
       reference_acceleration = reference.acceleration_deg_s2 * (rate * rate) +
                                reference.velocity_deg_s * clock.rate_derivative_per_s();
+      if (yield_on) {
+        // Eq. 4: the pads' excess over the yield threshold moves the reference by Δ in posture
+        // space, mapped to the joints by ∂Θ/∂ψ at the plan's posture (refreshed once the plan
+        // has moved 0.5° on from where it was taken: it changes slowly, and costs six
+        // evaluations of the map). The arms come from the last tick's nominal terms.
+        const PadForces interaction = supervisor.interaction_force_N(frame);
+        bool needed = yield.in_episode();
+        for (std::size_t p = 0; p < kPadCount; ++p)
+          needed = needed || std::abs(interaction[p]) > force.yield_fraction * force_limit[p];
+        if (needed &&
+            (!have_jacobian || posture_distance_deg(reference.posture, jacobian_at) > 0.5)) {
+          jacobian_target = posture_jacobian(*parts.map, reference.posture);
+          jacobian_at = reference.posture;
+          if (!have_jacobian) jacobian = jacobian_target;  // Δ is still 0: nothing can jump
+          have_jacobian = true;
+        }
+        // A refreshed Jacobian is blended in over about 0.25 s, not switched: (G' − G)·Δ would
+        // otherwise step the reference at every refresh.
+        jacobian += (T / 0.25) * (jacobian_target - jacobian);
+        const bool was_yielding = yield.in_episode();
+        yielded = yield.step(
+            ForceYieldInput{interaction, force_limit, terms.pad_torque_arm_m, jacobian, T});
+        reference_deg += yielded.offset_deg;
+        reference_velocity += yielded.velocity_deg_s;
+        reference_acceleration += yielded.acceleration_deg_s2;
+        clock.set_rate_ceiling(yielded.rate_ceiling);
+        result.max_yield_deg = std::max(result.max_yield_deg, yield.peak_offset_deg());
+        if (yield.in_episode() && !was_yielding) {
+          ++result.yield_episodes;
+          parts.sink.event(
+              t_s, LoopEventKind::force_yield,
+              message("pad {} ({}) {:.1f} N, {:.0f} % of its {:.1f} N limit: the reference "
+                      "yields (eq. 4), plan time slows",
+                      yielded.worst_pad + 1, pad_name(yielded.worst_pad), yielded.worst_N,
+                      100.0 * yielded.worst_share, force_limit[yielded.worst_pad]));
+        } else if (was_yielding && !yield.in_episode()) {
+          parts.sink.event(t_s, LoopEventKind::force_yield_end,
+                           message("forces under the yield threshold and the reference back on "
+                                   "the plan; the yield gave way by up to {:.1f} deg",
+                                   yield.peak_offset_deg()));
+        }
+      }
     } else {
       // Nothing is commanded without power: the record shows the reference where the orthosis
       // is, so that a restart starts from there.
@@ -186,6 +279,39 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         parts.sink.event(t_s, LoopEventKind::force_release, "pad forces back within limits");
       force_holding = judged.action == SafetyAction::hold;
     }
+    // Held at the limit too long (docs/force.md): the movement is abandoned, the orthosis goes
+    // back to neutral from the reference it was following, and the plan waits.
+    if (yielded.abandon && yield_on && !returning && !on_ramp &&
+        sequence.state() == SupervisorState::running) {
+      const ImpedanceState& d = yield.state();
+      const TrunkPosture from{reference.posture.flexion_deg + d.offset_deg[0],
+                              reference.posture.side_flexion_deg + d.offset_deg[1],
+                              reference.posture.rotation_deg + d.offset_deg[2]};
+      const double speed_deg_s =
+          force.return_speed_fraction * (current != nullptr && current->speed_limit_deg_s > 0.0
+                                             ? current->speed_limit_deg_s
+                                             : kDefaultSpeedLimit_deg_s);
+      back.begin(*parts.map, from, reference_deg,
+                 ReturnToNeutral::duration_for(from, speed_deg_s, force.min_return_s));
+      back_clock = PlanClock(safety.protective_stop_s);
+      back_started_s = t_s;
+      returning = true;
+      abandoned_segment = reference.segment ? *reference.segment : plan.segments.size() - 1;
+      ++result.abandoned;
+      const Segment& s = plan.segments[abandoned_segment];
+      parts.sink.event(
+          t_s, LoopEventKind::movement_abandoned,
+          message("segment {} (line {}) not completed: pad {} ({}) {:.1f} N, at least {:.0f} % "
+                  "of its {:.1f} N limit for {:.1f} s; yielded {:.1f} {:.1f} {:.1f} deg; back to "
+                  "neutral over {:.1f} s",
+                  abandoned_segment + 1, s.source.line, yielded.worst_pad + 1,
+                  pad_name(yielded.worst_pad), yielded.worst_N, 100.0 * force.stall_fraction,
+                  force_limit[yielded.worst_pad], yielded.held_s, d.offset_deg[0], d.offset_deg[1],
+                  d.offset_deg[2], back.duration_s()));
+      yield.reset();
+      yielded = ForceYieldOutput{};
+      clock.set_rate_ceiling(1.0);
+    }
     const bool pause = parts.commands.pause_requested();
     if (sequence.state() == SupervisorState::running && pause != operator_paused)
       parts.sink.event(t_s, pause ? LoopEventKind::pause : LoopEventKind::resume,
@@ -196,8 +322,10 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     const SupervisorState before = sequence.state();
     const StopSequenceOutput out = sequence.step(
         StopSequenceInput{t_s, judged.action, operator_stop, operator_emergency, operator_resume,
-                          on_ramp ? ramp_clock.halted() : clock.halted(),
-                          clock.plan_time_s() >= parts.references.end_s(),
+                          on_ramp     ? ramp_clock.halted()
+                          : returning ? back_clock.halted()
+                                      : clock.halted(),
+                          clock.plan_time_s() >= parts.references.end_s() || abandon_ends_plan,
                           restart_ramp.done(ramp_clock.plan_time_s())});
 
     if (out.transition) {
@@ -273,17 +401,24 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
                        message("restart refused: {}", describe(judged, why)));
     }
 
-    if (out.halt_now) clock.halt_now(), ramp_clock.halt_now();
+    if (out.halt_now) clock.halt_now(), ramp_clock.halt_now(), back_clock.halt_now();
     if (out.decelerate) {
       clock.set_ramp_s(safety.protective_stop_s);
       clock.set_running(false);
       ramp_clock.set_running(false);
+      back_clock.set_running(false);
     }
     if (out.begin_restart) {
       // From where the orthosis is, never from where the reference had got to.
       ControllerSet::reset(state);
       supervisor.restart();
       force_holding = false;
+      // A restart goes back onto the halted plan, as after any stop: an interrupted return to
+      // neutral is not resumed (docs/force.md).
+      yield.reset();
+      yielded = ForceYieldOutput{};
+      returning = false;
+      clock.set_rate_ceiling(1.0);
       parts.references.at(clock.plan_time_s(), cursor, reference);
       restart_ramp.begin(frame.angle_deg, reference.position_deg, safety.restart_ramp_s);
       ramp_clock = PlanClock(safety.protective_stop_s);
@@ -295,7 +430,30 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       clock.set_ramp_s(settings.ramp_s);
     }
     if (sequence.state() == SupervisorState::running)
-      clock.set_running(!operator_paused && !force_holding);
+      clock.set_running(!operator_paused && !force_holding && !returning);
+    if (returning && sequence.state() == SupervisorState::running) {
+      back_clock.set_running(!operator_paused);
+      if (back.done(back_clock.plan_time_s()) && !abandon_ends_plan) {
+        // At neutral: the plan goes on at the next segment that starts there, from rest, or
+        // ends here (nothing later starts at neutral).
+        const std::optional<std::size_t> next = next_from_neutral(plan, abandoned_segment);
+        if (next) {
+          const Segment& s = plan.segments[*next];
+          parts.sink.event(t_s, LoopEventKind::returned_to_neutral,
+                           message("at neutral after {:.1f} s; the plan goes on with segment {} "
+                                   "(line {})",
+                                   t_s - back_started_s, *next + 1, s.source.line));
+          clock.restart_at(s.start_s);
+          returning = false;
+        } else {
+          parts.sink.event(t_s, LoopEventKind::returned_to_neutral,
+                           message("at neutral after {:.1f} s; no later segment starts at "
+                                   "neutral: the therapy ends here",
+                                   t_s - back_started_s));
+          abandon_ends_plan = true;  // the reference stays at the return's end, at rest
+        }
+      }
+    }
     if (sequence.state() == SupervisorState::restarting)  // a pause holds a restart too
       ramp_clock.set_running(!operator_paused);
 
@@ -303,6 +461,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       parts.plant.follow(JointReferences{reference_deg, reference_velocity,
                                          current != nullptr && current->kind == SegmentKind::hold,
                                          operator_paused || force_holding || rate < 1.0 ||
+                                             returning ||
                                              sequence.state() != SupervisorState::running});
       control_frame = frame;
       control_frame.pad_force_N = supervisor.interaction_force_N(frame);
@@ -337,11 +496,14 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.t_s = t_s;
     tick.plan_time_s = clock.plan_time_s();
     tick.segment = segment;
-    tick.mode = !sequence.powered()                                ? LoopMode::stopped
-                : now == SupervisorState::restarting               ? LoopMode::restarting
-                : now != SupervisorState::running                  ? LoopMode::stopping
-                : (operator_paused || force_holding || rate < 1.0) ? LoopMode::paused
-                                                                   : LoopMode::run;
+    tick.mode = !sequence.powered()                  ? LoopMode::stopped
+                : now == SupervisorState::restarting ? LoopMode::restarting
+                : now != SupervisorState::running    ? LoopMode::stopping
+                : returning                          ? LoopMode::returning
+                : (operator_paused || force_holding) ? LoopMode::paused
+                : yield.in_episode()                 ? LoopMode::yielding
+                : rate < 1.0                         ? LoopMode::paused
+                                                     : LoopMode::run;
     tick.hold = current != nullptr && current->kind == SegmentKind::hold && segment >= 0;
     tick.reference_deg = measured_against;
     tick.reference_velocity_deg_s = reference_velocity;
@@ -362,6 +524,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     parts.plant.advance(T);
     clock.advance(T);
     if (on_ramp) ramp_clock.advance(T);
+    if (returning) back_clock.advance(T);
     pacer.end_of_work();
     if (pacer.statistics().overruns != reported_overruns) {
       reported_overruns = pacer.statistics().overruns;

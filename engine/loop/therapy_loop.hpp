@@ -9,6 +9,7 @@
 #include "dsl/plan/outcome.hpp"
 #include "dsl/plan/plan.hpp"
 #include "engine/control/controller_set.hpp"
+#include "engine/force/force_settings.hpp"
 #include "engine/loop/operator_commands.hpp"
 #include "engine/loop/pacer.hpp"
 #include "engine/loop/telemetry_sink.hpp"
@@ -52,7 +53,10 @@ struct LoopResult {
   StopCategory stop_category = StopCategory::none;  ///< of the last stop
   double stop_decided_s = -1.0;                     ///< when the last stop was decided (−1: none)
   double power_off_s = -1.0;                        ///< when the drive was last cut (−1: never)
-  std::uint32_t restarts = 0;  ///< motion restarted by the operator after a stop
+  std::uint32_t restarts = 0;        ///< motion restarted by the operator after a stop
+  std::uint32_t yield_episodes = 0;  ///< times a pad passed the yield threshold (docs/force.md)
+  std::uint32_t abandoned = 0;       ///< movements abandoned at the force limit
+  double max_yield_deg = 0.0;        ///< the largest posture offset the yield gave way by
   PaceStatistics pace;
 };
 
@@ -68,6 +72,12 @@ struct LoopParts {
   SafetySupervisor& supervisor;
   TelemetrySink& sink;
   OperatorCommands& commands;
+  /// The map the references were built through: the force yield maps its posture offset to the
+  /// joints with its Jacobian, and an abandoned movement returns to neutral through it. None: no
+  /// yield (the supervisor's hold is then the only force rule).
+  const KinematicMap* map = nullptr;
+  /// The hybrid force part's parameters (models/force.toml, docs/force.md); none: no yield.
+  const ForceSettings* force = nullptr;
 };
 
 /// Runs one therapy from its first tick to rest. Allocates nothing once started.

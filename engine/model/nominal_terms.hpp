@@ -2,6 +2,7 @@
 #pragma once
 
 #include "dsl/plan/joints.hpp"
+#include "dsl/plan/pads.hpp"
 
 namespace dorsa::engine {
 
@@ -15,6 +16,11 @@ struct NominalTerms {
       JointVector::Zero();  ///< gravity + Coriolis + passive (qfrc_bias − qfrc_passive)
   JointVector patient_N_m =
       JointVector::Zero();  ///< τ_r = Jᵀ f_ext from the measured pad forces (eq. 1)
+  /// ∂τ_r/∂F_pad: column p is the joint torque per newton of pad p's reading (m), so that
+  /// patient_N_m = pad_torque_arm_m · F. Zero for a pad that read 0 N (its Jacobian is not
+  /// evaluated). The force yield projects a pad's excess alone through it (engine/force).
+  Eigen::Matrix<double, kJointCount, kPadCount> pad_torque_arm_m =
+      Eigen::Matrix<double, kJointCount, kPadCount>::Zero();
 };
 
 }  // namespace dorsa::engine

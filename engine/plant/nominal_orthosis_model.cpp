@@ -50,19 +50,23 @@ void NominalOrthosisModel::evaluate(const JointVector& angle_deg, const JointVec
     out.bias_N_m[i] = d->qfrc_bias[dof] - d->qfrc_passive[dof];
     out.patient_N_m[i] = 0.0;
   }
+  out.pad_torque_arm_m.setZero();
   for (std::size_t p = 0; p < kPadCount; ++p) {
     if (pad_force_N[p] == 0.0) continue;
     mj_jacSite(m, d, jacobian_.data(), nullptr, layout_.pad_sites[p]);
-    // row-major: the z axis is column 2
+    // row-major: the z axis is column 2; the torque per newton of reading, −J_padᵀ s_pad
     const mjtNum* frame = d->site_xmat + 9 * layout_.pad_normal_sites[p];
-    const double fx = -pad_force_N[p] * frame[2];
-    const double fy = -pad_force_N[p] * frame[5];
-    const double fz = -pad_force_N[p] * frame[8];
+    const double sx = -frame[2];
+    const double sy = -frame[5];
+    const double sz = -frame[8];
     const int nv = m->nv;
+    const auto column = static_cast<Eigen::Index>(p);
     for (std::size_t j = 0; j < kJointCount; ++j) {
       const int dof = layout_.joints[j].dof;
-      out.patient_N_m[static_cast<Eigen::Index>(j)] +=
-          jacobian_[dof] * fx + jacobian_[nv + dof] * fy + jacobian_[2 * nv + dof] * fz;
+      const auto i = static_cast<Eigen::Index>(j);
+      out.pad_torque_arm_m(i, column) =
+          jacobian_[dof] * sx + jacobian_[nv + dof] * sy + jacobian_[2 * nv + dof] * sz;
+      out.patient_N_m[i] += out.pad_torque_arm_m(i, column) * pad_force_N[p];
     }
   }
 }

@@ -19,3 +19,7 @@ dorsa_add_test(loop_stop_restart_test
   SOURCES stop_restart_test.cpp
   LIBS dorsa_engine_loop dorsa_dsl rapidcheck rapidcheck_gtest
   PROPERTIES LABELS loop TIMEOUT 120)
+dorsa_add_test(loop_force_yield_test
+  SOURCES force_yield_test.cpp
+  LIBS dorsa_engine_loop dorsa_dsl
+  PROPERTIES LABELS closed-loop TIMEOUT 180)
