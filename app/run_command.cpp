@@ -23,10 +23,12 @@ Command add_run_command(CLI::App& parent, const Context& context) {
   sim->excludes(device);
   cli->add_option("--baud", options->baud, "Baud rate of --device (default 115200, 8N1)")
       ->needs(device);
-  cli->add_option("--body", options->body,
-                  "Body strapped to the simulated orthosis (models/bodies/): none, soft, medium, "
-                  "firm (the polyurethane dummies of the paper), volunteer1, volunteer2 (default "
-                  "medium). Not the patient: --patient is the clinical limits profile");
+  cli->add_option(
+      "--body", options->body,
+      "Body strapped to the simulated orthosis (models/bodies/): none, soft, medium, "
+      "firm (the polyurethane dummies of the paper), volunteer1, volunteer2, volunteer3 "
+      "(volunteer2 guarding three times harder) (default medium). Not the patient: --patient is "
+      "the clinical limits profile");
   // The flag's name until 0.1.0, hidden: a script that still says --dummy is told the new name
   // instead of running on another body than it asked for.
   cli->add_option("--dummy", *old_dummy)->group("");

@@ -18,21 +18,26 @@ namespace dorsa::engine {
 namespace {
 
 using plant_testing::exact_options;
-using plant_testing::named_body;
 using plant_testing::make_plant;
 using plant_testing::models_dir;
+using plant_testing::named_body;
 using plant_testing::pad_map;
 using plant_testing::TruthPd;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 TEST(Bodies, EveryProfileLoads) {
-  EXPECT_EQ(body_names(models_dir()), (std::vector<std::string>{"firm", "medium", "none", "soft",
-                                                                "volunteer1", "volunteer2"}));
+  EXPECT_EQ(body_names(models_dir()),
+            (std::vector<std::string>{"firm", "medium", "none", "soft", "volunteer1", "volunteer2",
+                                      "volunteer3"}));
   EXPECT_EQ(named_body("none").kind, BodyKind::none);
   EXPECT_EQ(named_body("soft").kind, BodyKind::foam);
   EXPECT_EQ(named_body("volunteer2").kind, BodyKind::volunteer);
   EXPECT_TRUE(named_body("volunteer1").guarding.has_value());
   EXPECT_FALSE(named_body("medium").guarding.has_value());
+  // Volunteer 3 is volunteer 2 guarding three times harder (issue 8's stress case).
+  ASSERT_TRUE(named_body("volunteer3").guarding.has_value());
+  EXPECT_DOUBLE_EQ(named_body("volunteer3").guarding->factor,
+                   3.0 * named_body("volunteer2").guarding->factor);
 }
 
 TEST(Bodies, AnUnknownProfileListsTheValidOnes) {
@@ -40,7 +45,7 @@ TEST(Bodies, AnUnknownProfileListsTheValidOnes) {
   ASSERT_FALSE(plant.ok());
   EXPECT_EQ(plant.diagnostics.front().message,
             "unknown body 'mediun'; the bodies are: firm, medium, none, soft, "
-            "volunteer1, volunteer2");
+            "volunteer1, volunteer2, volunteer3");
 }
 
 TEST(Bodies, ABrokenProfileSaysWhereAndWhy) {
@@ -146,7 +151,7 @@ TEST(Bodies, EachDummyResistsWithItsFoamsStiffness) {
 }
 
 TEST(Bodies, VolunteersCarryTheirOwnTrunkWithoutTheOrthosis) {
-  for (const char* name : {"volunteer1", "volunteer2"}) {
+  for (const char* name : {"volunteer1", "volunteer2", "volunteer3"}) {
     Body alone = named_body(name);
     for (PadStrap& strap : alone.straps)
       strap = PadStrap{};  // unstrapped
