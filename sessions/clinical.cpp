@@ -199,7 +199,7 @@ class Decimator {
 }  // namespace
 
 bool abandons_movement(std::string_view kind) {
-  return kind.find("abandon") != std::string_view::npos;
+  return kind == event_name(EventKind::movement_abandoned);
 }
 
 bool identifies_stiffness(std::string_view kind) {

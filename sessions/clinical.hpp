@@ -120,9 +120,9 @@ nlohmann::json clinical_json(const ClinicalSummary& summary);
 /// The clinician's part of the text report.
 std::string clinical_text(const ClinicalSummary& summary);
 
-/// Events of a supervisor that abandons a movement or identifies the patient's stiffness (issue
-/// 8). The engine of this build logs neither: no kind of kEventKinds matches, and the reports say
-/// "none" / "not identified". One place, so that the kinds issue 8 adds are named once here.
+/// Events that abandon a movement (EventKind::movement_abandoned, the force part's abandon at the
+/// limit, docs/force.md) or identify the patient's stiffness (issue 8). One place, so that the
+/// reports name these kinds once.
 bool abandons_movement(std::string_view kind);
 bool identifies_stiffness(std::string_view kind);
 
