@@ -88,6 +88,8 @@ double tick_value(const engine::TickTelemetry& tick, sessions::StandardColumn gr
       return tick.planned[kTrunkAxes[e]];
     case C::term_duty:
       return tick.term_duty[e];
+    case C::yield_deg:
+      return tick.yield[kTrunkAxes[e]];
     case C::true_deg:
       return tick.truth.angle_deg[e];
     case C::true_vel_deg_s:

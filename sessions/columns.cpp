@@ -127,6 +127,8 @@ std::span<StandardColumnIds::Id> StandardColumnIds::of(StandardColumn group) {
       return plan_deg;
     case StandardColumn::term_duty:
       return term_duty;
+    case StandardColumn::yield_deg:
+      return yield_deg;
     case StandardColumn::true_deg:
       return true_deg;
     case StandardColumn::true_vel_deg_s:

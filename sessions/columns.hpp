@@ -158,6 +158,7 @@ enum class StandardColumn : std::uint8_t {
   pad_shear_y_N,
   plan_deg,
   term_duty,
+  yield_deg,
   true_deg,
   true_vel_deg_s,
   true_pad_N,
@@ -217,6 +218,9 @@ inline constexpr std::array kStandardColumns{
     // Σ_j |duty| of one part of the law (docs/control.md, "Term shares").
     StandardColumnInfo{StandardColumn::term_duty, "term_duty", "term_", "_duty", ColumnSpan::term,
                        ColumnType::f32, "", ColumnSource::every_plant},
+    // The force part's posture offset Δ of eq. 4 (docs/force.md): how far the reference gave way.
+    StandardColumnInfo{StandardColumn::yield_deg, "yield_deg", "yield_", "_deg", ColumnSpan::axis,
+                       ColumnType::f32, "deg", ColumnSource::every_plant},
     StandardColumnInfo{StandardColumn::true_deg, "true_deg", "true_", "_deg", ColumnSpan::joint,
                        ColumnType::f32, "deg", ColumnSource::simulation_truth},
     StandardColumnInfo{StandardColumn::true_vel_deg_s, "true_vel_deg_s", "true_vel_", "_deg_s",
@@ -272,6 +276,7 @@ struct StandardColumnIds {
   PerJoint ref_deg, ref_vel_deg_s, meas_deg, vel_est_deg_s, duty;
   PerPad pad_N, pad_shear_x_N, pad_shear_y_N;
   PerAxis plan_deg;
+  PerAxis yield_deg;
   PerJoint true_deg, true_vel_deg_s;
   PerPad true_pad_N;
   PerAxis trunk_deg;

@@ -44,6 +44,7 @@ struct TickTelemetry {
   JointVector patient_N_m = JointVector::Zero();
   bool patient_valid = false;
   TrunkPosture planned;
+  TrunkPosture yield;      ///< the force yield's Δ of eq. 4 (docs/force.md); 0 when not yielding
   bool has_truth = false;  ///< simulation: `truth` is the plant's real state
   PlantTruth truth;
 };

@@ -518,6 +518,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.patient_valid = sequence.powered();  // τ_r formed this tick (eq. 5's data)
     if (tick.patient_valid) tick.patient_N_m = terms.patient_N_m;
     tick.planned = reference.posture;
+    tick.yield = {yield.state().offset_deg[0], yield.state().offset_deg[1],
+                  yield.state().offset_deg[2]};
     if (parts.truth != nullptr) tick.truth = parts.truth->truth();
     parts.sink.record(tick);
 

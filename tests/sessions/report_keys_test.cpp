@@ -86,14 +86,15 @@ class ReportKeys : public ::testing::Test {
 
 TEST(StandardColumns, EveryGroupHasItsSlotsAndEveryColumnIsFound) {
   const Schema schema{standard_columns({.simulation_truth = true, .shear_cells = true})};
-  // docs/sessions.md: 4 + 5 per joint + 6 pads + 3 axes + 5 terms of the law + the
-  // identification's 3 per axis (posture, stiffness, damping), with three-axis cells 2 × 6 shear
-  // channels, and with the truth 2 per joint + 6 + 3.
+  // docs/sessions.md: 4 + 5 per joint + 6 pads + 3 axes planned + 5 terms of the law + the
+  // identification's 3 per axis (posture, stiffness, damping) + 3 axes of the force yield, with
+  // three-axis cells 2 × 6 shear channels, and with the truth 2 per joint + 6 + 3.
   EXPECT_EQ(schema.size(), 4 + 5 * kJointCount + kPadCount + kTrunkAxisCount + kControlTermCount +
-                               3 * kTrunkAxisCount + 2 * kPadCount + 2 * kJointCount + kPadCount +
-                               kTrunkAxisCount);
+                               3 * kTrunkAxisCount + kTrunkAxisCount + 2 * kPadCount +
+                               2 * kJointCount + kPadCount + kTrunkAxisCount);
   EXPECT_EQ(standard_columns().size(), 4 + 5 * kJointCount + kPadCount + kTrunkAxisCount +
-                                           kControlTermCount + 3 * kTrunkAxisCount);
+                                           kControlTermCount + 3 * kTrunkAxisCount +
+                                           kTrunkAxisCount);
   EXPECT_EQ(standard_columns({.shear_cells = true}).size(),
             standard_columns().size() + 2 * kPadCount);
   const StandardColumnIds ids = StandardColumnIds::resolve(schema);

@@ -59,10 +59,9 @@ TEST(TelemetryFile, HeaderDescribesEveryColumn) {
   EXPECT_EQ(scan.frames, 1000u);
   EXPECT_EQ(n, 1000u);
   EXPECT_EQ(scan.corrupt_frames + scan.torn_bytes + scan.missing_seq, 0u);
-  // 197 standard columns with truth (the five term_*_duty, the nine of the identification among
-  // them): 8 + 196 × 4 bytes of
-  // record, 8 of framing.
-  EXPECT_EQ(frame_bytes(file.schema()), 8u + 196u * 4u + 8u);
+  // 200 standard columns with truth (the five term_*_duty, the nine of the identification and
+  // the three yield_*_deg among them): 8 + 199 × 4 bytes of record, 8 of framing.
+  EXPECT_EQ(frame_bytes(file.schema()), 8u + 199u * 4u + 8u);
 }
 
 TEST(TelemetryFile, TornTailIsDroppedAndCorruptFramesSkipped) {
