@@ -5,17 +5,24 @@
 
 namespace dorsa::engine {
 
-PadForces yield_excess_N(const PadForces& interaction_N, const PadForces& limit_N,
-                         double fraction) {
+PadForces yield_excess_N(const PadForces& normal_N, const PadForces& magnitude_N,
+                         const PadForces& limit_N, double fraction) {
   PadForces excess{};
   for (std::size_t p = 0; p < kPadCount; ++p) {
     const double threshold = fraction * limit_N[p];
-    const double magnitude = std::abs(interaction_N[p]);
-    // By magnitude, as the supervisor judges it: a strap pulling the body loads it as much as a
-    // pad pressing, and its virtual work has the reading's sign.
-    if (magnitude > threshold) excess[p] = std::copysign(magnitude - threshold, interaction_N[p]);
+    // By magnitude, as the supervisor judges it (‖F_ext‖ ≤ F⁺, §2.3): a strap pulling the body
+    // loads it as much as a pad pressing, and its virtual work has the normal reading's sign.
+    if (magnitude_N[p] > threshold)
+      excess[p] = std::copysign(magnitude_N[p] - threshold, normal_N[p]);
   }
   return excess;
+}
+
+PadForces yield_excess_N(const PadForces& normal_N, const PadForces& limit_N, double fraction) {
+  PadForces magnitude{};
+  for (std::size_t p = 0; p < kPadCount; ++p)
+    magnitude[p] = std::abs(normal_N[p]);
+  return yield_excess_N(normal_N, magnitude, limit_N, fraction);
 }
 
 PostureVector generalized_force_N_m(const PadForces& force_N, const PadTorqueArms& arms_m,
@@ -49,17 +56,17 @@ ForceYieldOutput ForceYield::step(const ForceYieldInput& in) {
   ForceYieldOutput out;
   for (std::size_t p = 0; p < kPadCount; ++p) {
     const double share =
-        in.force_limit_N[p] > 0.0 ? std::abs(in.interaction_force_N[p]) / in.force_limit_N[p] : 0.0;
+        in.force_limit_N[p] > 0.0 ? in.interaction_magnitude_N[p] / in.force_limit_N[p] : 0.0;
     if (share > out.worst_share) {
       out.worst_share = share;
       out.worst_pad = p;
-      out.worst_N = std::abs(in.interaction_force_N[p]);
+      out.worst_N = in.interaction_magnitude_N[p];
     }
   }
   if (!settings_.yield) return out;
 
-  const PadForces excess =
-      yield_excess_N(in.interaction_force_N, in.force_limit_N, settings_.yield_fraction);
+  const PadForces excess = yield_excess_N(in.interaction_force_N, in.interaction_magnitude_N,
+                                          in.force_limit_N, settings_.yield_fraction);
   out.engaged = out.worst_share > settings_.yield_fraction;
   // Eq. 4 with f_ext the excess's generalized force: inside the threshold f_ext = 0 and Δ
   // relaxes back to the plan along the same impedance.

@@ -26,8 +26,13 @@ namespace dorsa::engine {
 using PadTorqueArms =
     Eigen::Matrix<double, static_cast<int>(kJointCount), static_cast<int>(kPadCount)>;
 
-/// The signed excess of each pad's interaction force over fraction·limit (0 inside).
-PadForces yield_excess_N(const PadForces& interaction_N, const PadForces& limit_N, double fraction);
+/// The excess of each pad's force magnitude over fraction·limit (0 inside), with the sign of its
+/// normal interaction force: the excess is applied along the pad's normal, the one direction whose
+/// torque arm the nominal model knows (NominalTerms::pad_torque_arm_m).
+PadForces yield_excess_N(const PadForces& normal_N, const PadForces& magnitude_N,
+                         const PadForces& limit_N, double fraction);
+/// The same when the cells read the normal only (magnitude = |normal|).
+PadForces yield_excess_N(const PadForces& normal_N, const PadForces& limit_N, double fraction);
 
 /// The generalized force on the trunk axes of pad forces, by virtual work: (∂Θ/∂ψ)ᵀ τ_r with
 /// τ_r = Σ_p arm_p F_p (eq. 1). N·m per axis: the torque about the axis per radian of posture.
@@ -35,7 +40,10 @@ PostureVector generalized_force_N_m(const PadForces& force_N, const PadTorqueArm
                                     const PostureJacobian& jacobian);
 
 struct ForceYieldInput {
-  const PadForces& interaction_force_N;   ///< reading − tare (SafetySupervisor)
+  const PadForces& interaction_force_N;  ///< normal reading − tare (SafetySupervisor)
+  /// ‖reading − tare‖ of normal and shear together, what the supervisor limits (three-axis
+  /// cells); the same as |interaction_force_N| on normal-only cells.
+  const PadForces& interaction_magnitude_N;
   const PadForces& force_limit_N;         ///< F⁺ of the segment
   const PadTorqueArms& pad_torque_arm_m;  ///< at the measured posture (NominalTerms)
   const PostureJacobian& jacobian;        ///< at the plan's posture

@@ -218,9 +218,10 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         // has moved 0.5° on from where it was taken: it changes slowly, and costs six
         // evaluations of the map). The arms come from the last tick's nominal terms.
         const PadForces interaction = supervisor.interaction_force_N(frame);
+        const PadForces magnitude = supervisor.interaction_magnitude_N(frame);
         bool needed = yield.in_episode();
         for (std::size_t p = 0; p < kPadCount; ++p)
-          needed = needed || std::abs(interaction[p]) > force.yield_fraction * force_limit[p];
+          needed = needed || magnitude[p] > force.yield_fraction * force_limit[p];
         if (needed &&
             (!have_jacobian || posture_distance_deg(reference.posture, jacobian_at) > 0.5)) {
           jacobian_target = posture_jacobian(*parts.map, reference.posture);
@@ -232,8 +233,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         // otherwise step the reference at every refresh.
         jacobian += (T / 0.25) * (jacobian_target - jacobian);
         const bool was_yielding = yield.in_episode();
-        yielded = yield.step(
-            ForceYieldInput{interaction, force_limit, terms.pad_torque_arm_m, jacobian, T});
+        yielded = yield.step(ForceYieldInput{interaction, magnitude, force_limit,
+                                             terms.pad_torque_arm_m, jacobian, T});
         reference_deg += yielded.offset_deg;
         reference_velocity += yielded.velocity_deg_s;
         reference_acceleration += yielded.acceleration_deg_s2;

@@ -50,6 +50,14 @@ TEST(YieldExcess, ZeroInsideTheThresholdSignedBeyond) {
   }
 }
 
+TEST(YieldExcess, WithShearTheMagnitudeCountsAlongTheNormalsSign) {
+  const PadForces normal{-10.0, 30.0, 0.0, 0.0, 0.0, 0.0};
+  const PadForces magnitude{40.0, 30.0, 0.0, 0.0, 0.0, 0.0};  // pad 1 mostly shear
+  const PadForces e = yield_excess_N(normal, magnitude, uniform_pad_forces(40.0), 0.8);
+  EXPECT_NEAR(e[0], -(40.0 - 32.0), 1e-12);
+  EXPECT_EQ(e[1], 0.0);
+}
+
 TEST(GeneralizedForce, IsTheVirtualWorkOfThePadTorquesOverAPostureChange) {
   std::mt19937_64 rng(12);
   std::uniform_real_distribution<double> f(-20.0, 20.0), d(-1.0, 1.0);
@@ -72,7 +80,13 @@ struct Pads {
   PadForces limit = uniform_pad_forces(40.0);
   PadTorqueArms arms = PadTorqueArms::Zero();
   PostureJacobian jacobian = PostureJacobian::Zero();
-  ForceYieldInput input() const { return {force, limit, arms, jacobian, T}; }
+  PadForces magnitude_N{};
+  /// Normal-only cells: the magnitude is |normal|.
+  ForceYieldInput input() {
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      magnitude_N[p] = std::abs(force[p]);
+    return {force, magnitude_N, limit, arms, jacobian, T};
+  }
 };
 
 /// A shoulder pad whose force pushes flexion back: 0.45 m about flexion, joints move 1:1.
