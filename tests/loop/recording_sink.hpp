@@ -24,7 +24,9 @@ class RecordingSink final : public TelemetrySink {
   void record(const TickTelemetry& tick) noexcept override {
     ++ticks_;
     last_ = tick;
-    if (tick.mode != LoopMode::run || tick.t_s < settle_s_) return;
+    // Yielding ticks track a reference too (the plan plus the force yield, docs/force.md).
+    if ((tick.mode != LoopMode::run && tick.mode != LoopMode::yielding) || tick.t_s < settle_s_)
+      return;
     ++settled_;
     for (std::size_t j = 0; j < kJointCount; ++j) {
       const double e = std::abs(tick.measured_deg[j] - tick.reference_deg[j]);
