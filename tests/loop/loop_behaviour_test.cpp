@@ -448,12 +448,11 @@ TEST(LoopBehaviour, ABlockedJointWithANoiseFreeSensorIsCaughtAsStuckLongBeforeIt
 
 TEST(LoopBehaviour, ABlockedJointWhoseSensorFlickersTripsTheTrackingErrorStop) {
   Rig rig("rotation left 15 deg in 6 s\nneutral in 6 s\n");
-  const std::size_t alpha5 = column_joint_index(5);
+  constexpr std::size_t alpha5 = column_joint_index(5);
   rig.plant.block_joint(alpha5);
   // One ADC step of flicker every few ticks, as a live potentiometer's noise gives.
   for (int k = 0; k < 1200; k += 3)
-    rig.sink.at(k * T,
-                [&rig, alpha5, k] { rig.plant.offset_reading(alpha5, (k / 3) % 2 ? 0.1 : 0.0); });
+    rig.sink.at(k * T, [&rig, k] { rig.plant.offset_reading(alpha5, (k / 3) % 2 ? 0.1 : 0.0); });
   const LoopResult result = rig.run();
   const SafetySettings safety = shipped_safety_settings();
 
