@@ -63,6 +63,9 @@ int run_report(const ReportOptions& options, const Context& context) {
   if (options.json) {
     nlohmann::json report = sessions::report_json(session, metrics);
     report[sessions::key::clinical] = sessions::clinical_json(clinical);
+    // Eq. 5's K_st per trunk axis (N·m/deg, or null with the reason): a figure of its own at the
+    // top, for tools as for the clinician's text (docs/force.md, "Identification (eq. 5)").
+    report[sessions::key::identified_stiffness] = clinical.identified_stiffness;
     report[sessions::key::patient_name] =
         patient.name.empty() ? nlohmann::json(nullptr) : nlohmann::json(patient.name);
     *context.out << report.dump(2) << '\n';

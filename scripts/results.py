@@ -26,10 +26,10 @@ REPO = Path(__file__).resolve().parent.parent
 
 CONTROLLERS = ["twisting", "twisting-implicit", "twisting-kalman", "twisting-dob",
                "twisting-dob-implicit", "twisting-paper", "twisting-paper-implicit", "pd", "linear"]
-BODIES = ["none", "soft", "medium", "firm", "volunteer1", "volunteer2"]
+BODIES = ["none", "soft", "medium", "firm", "volunteer1", "volunteer2", "volunteer3"]
 THERAPIES = ["examples/torso-rotation.dorsa", "examples/flexion-program.dorsa"]
 SEEDS = [1, 2]
-VOLUNTEERS = {"volunteer1", "volunteer2"}
+VOLUNTEERS = {"volunteer1", "volunteer2", "volunteer3"}
 
 # The targets and the paper's figures (§3).
 TARGET_MAX_ERROR_DEG = 0.5

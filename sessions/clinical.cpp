@@ -461,7 +461,6 @@ json clinical_json(const ClinicalSummary& s) {
               {key::force_holds, s.force_holds},
               {key::force_hold_s, s.force_hold_s},
               {key::abandoned_movements, s.abandoned_movements},
-              {key::identified_stiffness, s.identified_stiffness},
               {key::events, events}});
   if (!s.plan_known) out[key::plan_problem] = s.plan_problem;
   return out;

@@ -101,11 +101,31 @@ inline constexpr std::string_view trunk_vs_plan = "trunk_vs_plan";
 /// Add a new report key above and here. A report has exactly these keys and kMetricKeys
 /// (`interrupted` only for a session found dead).
 inline constexpr std::array kReportKeys{
-    key::schema_version,  key::session,        key::patient,      key::therapy,  key::script,
-    key::script_sha256,   key::plant,          key::controller,   key::seed,     key::start_utc,
-    key::end_utc,         key::outcome,        key::writer_alive, key::ticks,    key::overruns,
-    key::dropped_records, key::dropped_events, key::summary,      key::notes,    key::interrupted,
-    key::event_counts,    key::end_reason,     key::patient_name, key::clinical,
+    key::schema_version,
+    key::session,
+    key::patient,
+    key::therapy,
+    key::script,
+    key::script_sha256,
+    key::plant,
+    key::controller,
+    key::seed,
+    key::start_utc,
+    key::end_utc,
+    key::outcome,
+    key::writer_alive,
+    key::ticks,
+    key::overruns,
+    key::dropped_records,
+    key::dropped_events,
+    key::summary,
+    key::notes,
+    key::interrupted,
+    key::event_counts,
+    key::end_reason,
+    key::patient_name,
+    key::clinical,
+    key::identified_stiffness,
 };
 
 /// Keys of the range figures (range_json): the manifest's `clinical`, and part of the report's.
@@ -115,11 +135,10 @@ inline constexpr std::array kRangeKeys{key::range_of_motion, key::trunk_recorded
 /// Keys of the report's `clinical` object (clinical_json); `plan_problem` only when the plan is
 /// not known. Add a new clinical figure here.
 inline constexpr std::array kClinicalKeys{
-    key::range_of_motion,     key::trunk_recorded,       key::max_pad_force_N,
-    key::max_force_N,         key::plan_known,           key::plan_problem,
-    key::movements,           key::planned_segments,     key::reached_segments,
-    key::force_limit_N,       key::force_holds,          key::force_hold_s,
-    key::abandoned_movements, key::identified_stiffness, key::events,
+    key::range_of_motion,     key::trunk_recorded, key::max_pad_force_N, key::max_force_N,
+    key::plan_known,          key::plan_problem,   key::movements,       key::planned_segments,
+    key::reached_segments,    key::force_limit_N,  key::force_holds,     key::force_hold_s,
+    key::abandoned_movements, key::events,
 };
 
 /// Keys of metrics_json(), also in every report; add a new metric here.

@@ -270,9 +270,10 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         answered && sequence.powered() ? *answered : reference_deg;
 
     const bool powered = sequence.powered();
-    const SafetyAssessment judged = supervisor.assess(SupervisorInput{
-        frame, measured_against, force_limit, health, T,
-        current != nullptr ? current->speed_limit_deg_s : 0.0, last_saturated, powered});
+    const SafetyAssessment judged = supervisor.assess(
+        SupervisorInput{frame, measured_against, force_limit, health, T,
+                        current != nullptr ? current->speed_limit_deg_s : 0.0, last_saturated,
+                        powered, yield_on ? &yielded.velocity_deg_s : nullptr});
     if (powered && sequence.state() == SupervisorState::running) {
       if (judged.action == SafetyAction::hold && !force_holding)
         parts.sink.event(t_s, LoopEventKind::force_hold, describe(judged, message.buffer()));

@@ -320,6 +320,8 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
     history_[history_next_] = frame.angle_deg;
     history_t_s_[history_next_] = frame.t_s;
     history_reference_[history_next_] = in.reference_deg;
+    history_beyond_[history_next_] =
+        in.beyond_plan_deg_s ? in.beyond_plan_deg_s->cwiseAbs().eval() : JointVector::Zero();
     history_next_ = (history_next_ + 1) % kHistory;
     history_count_ = std::min(history_count_ + 1, kHistory);
   }
@@ -350,6 +352,11 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
     const double stamped_s = history_t_s_[newest] - history_t_s_[oldest];
     const double span_s = stamped_s > 0.0 ? stamped_s : static_cast<double>(window) * dt_s;
     const JointVector rate = (history_[newest] - history_[oldest]) / span_s;
+    // What the loop commanded beyond the plan (the eq. 4 yield giving way) within the window is
+    // motion asked for, not a runaway: its largest size is allowed on top of the plan's.
+    JointVector beyond = JointVector::Zero();
+    for (std::size_t k = 0; k <= window; ++k)
+      beyond = beyond.cwiseMax(history_beyond_[(history_next_ + kHistory - 1 - k) % kHistory]);
     if (speed_rule_)
       for (std::size_t j = 0; j < kJointCount; ++j) {
         const auto i = static_cast<Eigen::Index>(j);
@@ -360,18 +367,22 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
         const double closing_deg_s =
             behind_deg * rate[i] > 0.0 ? std::abs(behind_deg) / span_s : 0.0;
         const double most = settings_.joint_speed_factor * planned_speed_deg_s_[i] +
-                            settings_.joint_speed_margin_deg_s + closing_deg_s;
+                            settings_.joint_speed_margin_deg_s + closing_deg_s + beyond[i];
         if (std::abs(rate[i]) > most)
           return {SafetyAction::stop, SafetyReason::joint_speed, j, std::abs(rate[i]), most};
       }
     if (in.trunk_speed_limit_deg_s > 0.0 && !machine_.trunk_from_column.isZero()) {
       const Eigen::Matrix<double, 3, 1> trunk =
           machine_.trunk_from_column * rate.tail<kColumnJointCount>();
-      const double most = settings_.trunk_speed_factor * in.trunk_speed_limit_deg_s;
-      for (std::size_t a = 0; a < 3; ++a)
-        if (std::abs(trunk[static_cast<Eigen::Index>(a)]) > most)
-          return {SafetyAction::stop, SafetyReason::trunk_speed, a,
-                  std::abs(trunk[static_cast<Eigen::Index>(a)]), most};
+      const Eigen::Matrix<double, 3, 1> trunk_beyond =
+          machine_.trunk_from_column.cwiseAbs() * beyond.tail<kColumnJointCount>();
+      for (std::size_t a = 0; a < 3; ++a) {
+        const auto i = static_cast<Eigen::Index>(a);
+        const double most =
+            settings_.trunk_speed_factor * in.trunk_speed_limit_deg_s + trunk_beyond[i];
+        if (std::abs(trunk[i]) > most)
+          return {SafetyAction::stop, SafetyReason::trunk_speed, a, std::abs(trunk[i]), most};
+      }
     }
   }
   saturated_s_ = in.driving && in.saturated_joints > 0 ? saturated_s_ + dt_s : 0.0;

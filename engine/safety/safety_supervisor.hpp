@@ -125,6 +125,9 @@ struct SupervisorInput {
   std::size_t saturated_joints = 0;      ///< the last command's saturated drives
   /// The drive is on and following the references (stuck and saturation are judged only then).
   bool driving = true;
+  /// Joint speeds the loop commands beyond the plan's (the force yield's, eq. 4), deg/s; the
+  /// joint speed rule allows their size on top of the plan's peak. Null: none.
+  const JointVector* beyond_plan_deg_s = nullptr;
 };
 
 class SafetySupervisor {
@@ -186,6 +189,7 @@ class SafetySupervisor {
   std::array<JointVector, kHistory> history_{};
   std::array<double, kHistory> history_t_s_{};             ///< each reading's own time stamp
   std::array<JointVector, kHistory> history_reference_{};  ///< the reference at each reading
+  std::array<JointVector, kHistory> history_beyond_{};     ///< |beyond_plan_deg_s| at each reading
   std::size_t history_count_ = 0;
   std::size_t history_next_ = 0;
   // Stuck: the reading when it last changed, and the reference travel since.

@@ -159,7 +159,7 @@ TEST_F(RunCommand, TheReportCarriesTheIdentifiedStiffnessOrWhyThereIsNone) {
   ASSERT_EQ(json.status, 0) << json.err;
   const nlohmann::json report = nlohmann::json::parse(json.out, nullptr, false);
   ASSERT_TRUE(report.is_object()) << json.out;
-  const nlohmann::json& k = report["clinical"]["identified_stiffness"];
+  const nlohmann::json& k = report["identified_stiffness"];
   ASSERT_TRUE(k.is_object()) << report["clinical"].dump(2);
   ASSERT_TRUE(k["flexion"].is_number()) << k.dump(2);
   // The firm dummy: 0.50 N·m/deg along the map's flexion (tests/identification computes it from

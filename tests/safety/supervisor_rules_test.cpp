@@ -2,6 +2,7 @@
 // (plausibility of the potentiometers, speeds, saturation, the pads' contact, the attach check
 // and its tare, the ISO/TS 15066 ceiling).
 #include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "engine/safety/safety_supervisor.hpp"
@@ -30,12 +31,13 @@ class RulesTest : public ::testing::Test {
   double speed_limit_ = 0.0;
   std::size_t saturated_ = 0;
   bool driving_ = true;
+  const JointVector* beyond_plan_ = nullptr;
 
   SafetyAssessment tick() {
     ++frame_.sequence;
     frame_.t_s += T;
     return supervisor_.assess(SupervisorInput{frame_, reference_, limit_, health_, T, speed_limit_,
-                                              saturated_, driving_});
+                                              saturated_, driving_, beyond_plan_});
   }
   /// Moves joint j (reading and reference) at a steady speed; the first assessment not to
   /// proceed, or proceed after `ticks`.
@@ -130,7 +132,8 @@ TEST_F(RulesTest, AJointClosingItsErrorMayMoveFasterThanOneRunningAway) {
     frame_.angle_deg[4] = std::max(0.0, frame_.angle_deg[4] - speed_deg_s * T);
     ASSERT_EQ(tick().action, SafetyAction::proceed) << "closing, tick " << k;
   }
-  for (int k = 0; k < 60; ++k) ASSERT_EQ(tick().action, SafetyAction::proceed) << k;
+  for (int k = 0; k < 60; ++k)
+    ASSERT_EQ(tick().action, SafetyAction::proceed) << k;
   SafetyAssessment a;
   for (int k = 0; k < 30 && a.action == SafetyAction::proceed; ++k) {
     frame_.angle_deg[4] += speed_deg_s * T;  // away: below the tracking rule's 5° throughout
@@ -139,6 +142,23 @@ TEST_F(RulesTest, AJointClosingItsErrorMayMoveFasterThanOneRunningAway) {
   EXPECT_EQ(a.action, SafetyAction::stop);
   EXPECT_EQ(a.reason, SafetyReason::joint_speed);
   EXPECT_EQ(a.index, 4u);
+}
+
+TEST_F(RulesTest, AJointGivingWayForTheForceYieldMayMoveAsFastAsTheYieldCommands) {
+  supervisor_.set_planned_joint_speeds(JointVector::Zero());
+  const double speed_deg_s = settings_.joint_speed_margin_deg_s + 4.0;
+  const SafetyAssessment unexplained = move(7, speed_deg_s, 100);
+  EXPECT_EQ(unexplained.action, SafetyAction::stop);
+  EXPECT_EQ(unexplained.reason, SafetyReason::joint_speed);
+
+  supervisor_.restart();
+  JointVector yield_deg_s = JointVector::Zero();
+  yield_deg_s[7] = -4.5;  // the yield's command, either sign: its size is allowed
+  beyond_plan_ = &yield_deg_s;
+  EXPECT_EQ(move(7, speed_deg_s, 100).action, SafetyAction::proceed);
+  const SafetyAssessment beyond_even_that = move(7, speed_deg_s + 1.0, 100);
+  EXPECT_EQ(beyond_even_that.action, SafetyAction::stop);
+  EXPECT_EQ(beyond_even_that.index, 7u);
 }
 
 TEST_F(RulesTest, ATrunkFasterThanTheSegmentsSpeedLimitIsAProtectiveStop) {
