@@ -383,12 +383,15 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
                          message("at rest after {:.2f} s: drive cut", t_s - result.stop_decided_s));
       } else if (change.to == SupervisorState::restarting) {
         ++result.restarts;
-        parts.sink.event(t_s, LoopEventKind::restart,
-                         message("restarted by the operator: from the measured posture to the "
-                                 "reference over {:.1f} s",
-                                 safety.restart_ramp_s));
+        parts.sink.event(
+            t_s, LoopEventKind::restart,
+            message("restarted by the operator: from the measured posture to the "
+                    "reference over {:.1f} s{}",
+                    safety.restart_ramp_s, returning ? ", then on back to neutral" : ""));
       } else if (change.to == SupervisorState::running && before == SupervisorState::restarting) {
-        parts.sink.event(t_s, LoopEventKind::resume, "back on the reference: the plan resumes");
+        parts.sink.event(t_s, LoopEventKind::resume,
+                         returning ? "back on the return's path: the return to neutral resumes"
+                                   : "back on the reference: the plan resumes");
       }
       if (!sequence.powered()) {
         result.power_off_s = t_s;
@@ -415,14 +418,21 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       ControllerSet::reset(state);
       supervisor.restart();
       force_holding = false;
-      // A restart goes back onto the halted plan, as after any stop: an interrupted return to
-      // neutral is not resumed (docs/force.md).
       yield.reset();
       yielded = ForceYieldOutput{};
-      returning = false;
       clock.set_rate_ceiling(1.0);
-      parts.references.at(clock.plan_time_s(), cursor, reference);
-      restart_ramp.begin(frame.angle_deg, reference.position_deg, safety.restart_ramp_s);
+      if (returning) {
+        // A stop during a return to neutral: the abandoned movement stays abandoned. The ramp
+        // goes onto the return's path where its own clock halted, and the return goes on from
+        // there (its clock ramps up once the ramp is done); the plan, halted at the abandon,
+        // never resumes the movement the patient resisted (docs/force.md).
+        JointVector back_at = JointVector::Zero();
+        back.sample(back_clock.plan_time_s(), back_at, back_velocity, reference_acceleration);
+        restart_ramp.begin(frame.angle_deg, back_at, safety.restart_ramp_s);
+      } else {
+        parts.references.at(clock.plan_time_s(), cursor, reference);
+        restart_ramp.begin(frame.angle_deg, reference.position_deg, safety.restart_ramp_s);
+      }
       ramp_clock = PlanClock(safety.protective_stop_s);
       on_ramp = true;
       sample_ramp();

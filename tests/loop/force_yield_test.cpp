@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -43,8 +44,12 @@ struct YieldRun {
   double worst_share_t_s = 0.0;
 };
 
+/// What a test does to the run beside the plan: the operator's commands at set times.
+using Operator = std::function<void(TraceSink&, OperatorCommands&)>;
+
 YieldRun run(std::string_view body, std::string_view script, const ForceSettings& force,
-             bool guarding = false, std::uint64_t seed = 1) {
+             bool guarding = false, std::uint64_t seed = 1, const Operator& at = {},
+             const LoopSettings& settings = LoopSettings{}) {
   YieldRun r;
   r.plan = plan_of(script, pad_map());
   SimulationSpec spec;
@@ -56,7 +61,8 @@ YieldRun run(std::string_view body, std::string_view script, const ForceSettings
   auto simulation = require(Simulation::prepare(r.plan, pad_map(), spec), "simulation");
   r.trace = std::make_unique<TraceSink>();
   OperatorCommands commands;
-  r.result = simulation->run(*r.trace, commands, LoopSettings{});
+  if (at) at(*r.trace, commands);
+  r.result = simulation->run(*r.trace, commands, settings);
   const PadForces tare = r.trace->ticks().front().pad_force_N;
   for (const TickTelemetry& tick : r.trace->ticks()) {
     if (tick.mode == LoopMode::stopped) continue;
@@ -187,6 +193,90 @@ TEST(ForceYield, WithForcesWellInsideTheLimitTrackingIsUnchanged) {
   EXPECT_EQ(with.result.yield_episodes, 0u);
   EXPECT_NEAR(with.trace->figures().max_error_deg(), without.trace->figures().max_error_deg(),
               0.05);
+}
+
+}  // namespace
+}  // namespace dorsa::engine::testing
+
+namespace dorsa::engine::testing {
+namespace {
+
+/// A stop during a return to neutral, then the operator's restart: the abandoned movement stays
+/// abandoned. The restart ramps from the measured posture onto the return's path, the return
+/// goes on to neutral, and the plan goes on with the next movement from neutral — the reference
+/// never heads back toward the flexion the patient resisted.
+TEST(ForceYield, ARestartDuringAReturnToNeutralResumesTheReturnNotThePlan) {
+  ForceSettings force = shipped_force_settings();
+  force.max_yield_deg = 2.0;
+  force.abandon_after_s = 2.0;
+  const YieldRun free = run("firm", kTooFar, force);
+  const auto abandons = free.trace->events(LoopEventKind::movement_abandoned);
+  const auto backs = free.trace->events(LoopEventKind::returned_to_neutral);
+  ASSERT_EQ(abandons.size(), 1u);
+  ASSERT_EQ(backs.size(), 1u);
+  const double abandon_s = abandons[0].t_s;
+  const double stop_s = abandon_s + 0.4 * (backs[0].t_s - abandon_s);
+  constexpr double kRestartAfter_s = 2.0;
+
+  LoopSettings settings;
+  settings.await_restart_s = 5.0;
+  const YieldRun r = run(
+      "firm", kTooFar, force, false, 1,
+      [&](TraceSink& sink, OperatorCommands& commands) {
+        sink.at(stop_s, [&commands] { commands.stop(); });
+        sink.at(stop_s + kRestartAfter_s, [&commands] { commands.resume(); });
+      },
+      settings);
+  EXPECT_EQ(r.result.outcome, LoopOutcome::completed);
+  EXPECT_EQ(r.result.restarts, 1u);
+  EXPECT_EQ(r.result.abandoned, 1u);
+  const auto restarts = r.trace->events(LoopEventKind::restart);
+  ASSERT_EQ(restarts.size(), 1u);
+  EXPECT_NE(restarts[0].message.find("then on back to neutral"), std::string::npos)
+      << restarts[0].message;
+  const auto back = r.trace->events(LoopEventKind::returned_to_neutral);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_NE(back[0].message.find("goes on with segment 4"), std::string::npos) << back[0].message;
+  EXPECT_GT(back[0].t_s, stop_s + kRestartAfter_s);
+
+  const auto& ticks = r.trace->ticks();
+  const std::size_t restart = r.trace->tick_at(restarts[0].t_s);
+  ASSERT_LT(restart, ticks.size());
+  // From where the orthosis is (the restart's own rule) ...
+  EXPECT_EQ(ticks[restart].mode, LoopMode::restarting);
+  EXPECT_EQ((ticks[restart].reference_deg - ticks[restart].measured_deg).cwiseAbs().maxCoeff(),
+            0.0);
+  // ... then back on the return, never on the abandoned flexion: from the stop on, the column's
+  // reference flexion only falls until the plan's next segment (a side flexion) starts.
+  const auto column_flexion = [](const TickTelemetry& k) {
+    return k.reference_deg[static_cast<Eigen::Index>(kJointCount - 5)];  // alpha1, sagittal
+  };
+  const std::size_t stop = r.trace->tick_at(stop_s);
+  const std::size_t next = r.trace->tick_at(back[0].t_s);
+  double highest_after_restart = -1e9;
+  bool returned_after_restart = false;
+  for (std::size_t k = restart; k < next; ++k) {
+    highest_after_restart = std::max(highest_after_restart, column_flexion(ticks[k]));
+    returned_after_restart = returned_after_restart || ticks[k].mode == LoopMode::returning;
+    EXPECT_NE(ticks[k].mode, LoopMode::run) << "on the plan at " << ticks[k].t_s << " s";
+  }
+  EXPECT_TRUE(returned_after_restart);
+  EXPECT_LE(highest_after_restart, column_flexion(ticks[stop]) + 0.05);
+  EXPECT_LT(std::abs(column_flexion(ticks[next])), 0.05);  // at neutral
+
+  // No reference jump across the stop, the restart and the return (powered ticks).
+  double worst_step_ratio = 0.0;
+  for (std::size_t k = stop; k + 1 < ticks.size(); ++k) {
+    const TickTelemetry& a = ticks[k];
+    const TickTelemetry& b = ticks[k + 1];
+    if (a.mode == LoopMode::stopped || b.mode == LoopMode::stopped) continue;
+    const double step = (b.reference_deg - a.reference_deg).cwiseAbs().maxCoeff();
+    const double allowed = 0.01 * std::max(a.reference_velocity_deg_s.cwiseAbs().maxCoeff(),
+                                           b.reference_velocity_deg_s.cwiseAbs().maxCoeff());
+    worst_step_ratio = std::max(worst_step_ratio, step / std::max(allowed, 1e-3));
+  }
+  EXPECT_LT(worst_step_ratio, 1.25);
+  EXPECT_LE(r.worst_share, 1.10) << "at " << r.worst_share_t_s << " s";
 }
 
 }  // namespace
