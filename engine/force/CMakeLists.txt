@@ -6,6 +6,7 @@ add_library(dorsa_engine_force STATIC
   force_yield.cpp
   impedance_yield.cpp
   return_to_neutral.cpp
+  yield_path.cpp
 )
 target_include_directories(dorsa_engine_force PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_engine_force

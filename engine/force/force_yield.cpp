@@ -45,6 +45,7 @@ ForceYield::ForceYield(const ForceSettings& settings)
 
 void ForceYield::reset() {
   impedance_.reset();
+  path_.reset();
   in_episode_ = false;
   abandoned_ = false;
   held_s_ = 0.0;
@@ -75,11 +76,16 @@ ForceYieldOutput ForceYield::step(const ForceYieldInput& in) {
                   : PostureVector::Zero();
   out.bounded = impedance_.step(force_N_m, in.dt_s);
   const ImpedanceState& s = impedance_.state();
-  // Δ in posture degrees to the joints: (∂Θ/∂ψ)·Δ, and its rates with the same Jacobian (its own
-  // change, dG/dt·Δ, is second order in the small offset and left out).
-  out.offset_deg = in.jacobian * s.offset_deg;
-  out.velocity_deg_s = in.jacobian * s.rate_deg_s;
-  out.acceleration_deg_s2 = in.jacobian * s.acceleration_deg_s2;
+  // Δ in posture degrees to the joints: along the map where there is one (a linearized Δ of
+  // 10–30° slides the pads on the skin, yield_path.hpp), else (∂Θ/∂ψ)·Δ and its rates.
+  if (in.map != nullptr) {
+    path_.step(*in.map, in.plan_posture, s, in.jacobian, in.dt_s, out.offset_deg,
+               out.velocity_deg_s, out.acceleration_deg_s2);
+  } else {
+    out.offset_deg = in.jacobian * s.offset_deg;
+    out.velocity_deg_s = in.jacobian * s.rate_deg_s;
+    out.acceleration_deg_s2 = in.jacobian * s.acceleration_deg_s2;
+  }
 
   // Plan time: full speed up to the yield threshold, standing still from the stall threshold
   // (linear in between): the movement does not push further into a pad near its limit, and

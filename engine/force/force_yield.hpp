@@ -15,9 +15,11 @@
 #include <Eigen/Core>
 
 #include "dsl/plan/joints.hpp"
+#include "dsl/plan/kinematic_map.hpp"
 #include "dsl/plan/pads.hpp"
 #include "engine/force/force_settings.hpp"
 #include "engine/force/impedance_yield.hpp"
+#include "engine/force/yield_path.hpp"
 #include "engine/trajectory/posture_jacobian.hpp"
 
 namespace dorsa::engine {
@@ -46,12 +48,16 @@ struct ForceYieldInput {
   const PadForces& interaction_magnitude_N;
   const PadForces& force_limit_N;         ///< F⁺ of the segment
   const PadTorqueArms& pad_torque_arm_m;  ///< at the measured posture (NominalTerms)
-  const PostureJacobian& jacobian;        ///< at the plan's posture
+  const PostureJacobian& jacobian;        ///< near the yielded posture ψ_plan + Δ
   double dt_s = 0.01;
+  /// With a map, Δ reaches the joints along it (yield_path.hpp): θ*_plan + Q(ψ_plan + Δ) −
+  /// Q(ψ_plan). Without, through `jacobian` alone (exact for an affine map).
+  const KinematicMap* map = nullptr;
+  TrunkPosture plan_posture{};
 };
 
 struct ForceYieldOutput {
-  JointVector offset_deg = JointVector::Zero();  ///< (∂Θ/∂ψ)·Δ, added to the reference
+  JointVector offset_deg = JointVector::Zero();  ///< Δ in joints, added to the reference
   JointVector velocity_deg_s = JointVector::Zero();
   JointVector acceleration_deg_s2 = JointVector::Zero();
   /// Plan time may run at most this share of real time (1: full speed, 0: stands still).
@@ -86,6 +92,7 @@ class ForceYield {
  private:
   ForceSettings settings_;
   ImpedanceYield impedance_;
+  YieldPath path_;
   bool in_episode_ = false;
   bool abandoned_ = false;
   double held_s_ = 0.0;

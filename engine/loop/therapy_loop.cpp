@@ -214,18 +214,24 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
                                reference.velocity_deg_s * clock.rate_derivative_per_s();
       if (yield_on) {
         // Eq. 4: the pads' excess over the yield threshold moves the reference by Δ in posture
-        // space, mapped to the joints by ∂Θ/∂ψ at the plan's posture (refreshed once the plan
-        // has moved 0.5° on from where it was taken: it changes slowly, and costs six
-        // evaluations of the map). The arms come from the last tick's nominal terms.
+        // space, onto the joints along the map (ForceYield, yield_path.hpp). ∂Θ/∂ψ, for the
+        // virtual work of the pads' excess and the acceleration feedforward, is taken at the
+        // yielded posture ψ_plan + Δ, where the orthosis is (refreshed once that posture has
+        // moved 0.5° on: it changes slowly, and costs six evaluations of the map). The arms
+        // come from the last tick's nominal terms.
         const PadForces interaction = supervisor.interaction_force_N(frame);
         const PadForces magnitude = supervisor.interaction_magnitude_N(frame);
         bool needed = yield.in_episode();
         for (std::size_t p = 0; p < kPadCount; ++p)
           needed = needed || magnitude[p] > force.yield_fraction * force_limit[p];
+        const PostureVector& give = yield.state().offset_deg;
+        const TrunkPosture yielded_posture{reference.posture.flexion_deg + give[0],
+                                           reference.posture.side_flexion_deg + give[1],
+                                           reference.posture.rotation_deg + give[2]};
         if (needed &&
-            (!have_jacobian || posture_distance_deg(reference.posture, jacobian_at) > 0.5)) {
-          jacobian_target = posture_jacobian(*parts.map, reference.posture);
-          jacobian_at = reference.posture;
+            (!have_jacobian || posture_distance_deg(yielded_posture, jacobian_at) > 0.5)) {
+          jacobian_target = posture_jacobian(*parts.map, yielded_posture);
+          jacobian_at = yielded_posture;
           if (!have_jacobian) jacobian = jacobian_target;  // Δ is still 0: nothing can jump
           have_jacobian = true;
         }
@@ -233,8 +239,9 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         // otherwise step the reference at every refresh.
         jacobian += (T / 0.25) * (jacobian_target - jacobian);
         const bool was_yielding = yield.in_episode();
-        yielded = yield.step(ForceYieldInput{interaction, magnitude, force_limit,
-                                             terms.pad_torque_arm_m, jacobian, T});
+        yielded =
+            yield.step(ForceYieldInput{interaction, magnitude, force_limit, terms.pad_torque_arm_m,
+                                       jacobian, T, parts.map, reference.posture});
         reference_deg += yielded.offset_deg;
         reference_velocity += yielded.velocity_deg_s;
         reference_acceleration += yielded.acceleration_deg_s2;

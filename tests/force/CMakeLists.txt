@@ -3,5 +3,5 @@
 # [force] settings. Closed loops on the MuJoCo plant are in tests/loop/force_yield_test.cpp.
 dorsa_add_test(force_test
   SOURCES impedance_yield_test.cpp force_yield_test.cpp force_settings_test.cpp
-          return_to_neutral_test.cpp
+          return_to_neutral_test.cpp yield_path_test.cpp
   LIBS dorsa_engine_force dorsa_engine_trajectory dorsa_engine_loop)

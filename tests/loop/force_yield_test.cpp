@@ -281,3 +281,46 @@ TEST(ForceYield, ARestartDuringAReturnToNeutralResumesTheReturnNotThePlan) {
 
 }  // namespace
 }  // namespace dorsa::engine::testing
+
+namespace dorsa::engine::testing {
+namespace {
+
+/// The last movement of examples/lumbar-mobilisation-b.dorsa (45° flexion with 10° of rotation
+/// against 40 N), which ended that example on the firm dummy in a force stop: 61.2 N on
+/// shoulder_left against the 60 N stop. The yield's linearized Δ (12–30°) put the shoulder arms
+/// 0.6–3° off the pad-keeping path, the strap shear grew as the yield gave way, and the yield
+/// answered with more Δ (docs/force.md). Along the map the yield relieves the pads.
+constexpr std::string_view kFirmCombined45 =
+    "therapy \"combined 45, firm\"\n"
+    "speed limit 8 deg/s\n"
+    "combined in 20 s {\n"
+    "  flexion 45 deg\n"
+    "  rotation left 10 deg\n"
+    "} force limit 40 N\n"
+    "hold 5 s force limit 40 N\n"
+    "neutral in 20 s force limit 40 N\n";
+
+TEST(ForceYield, ALargeYieldStaysOnThePadKeepingPathAndRelievesThePads) {
+  const YieldRun r = run("firm", kFirmCombined45, shipped_force_settings());
+  EXPECT_EQ(r.result.outcome, LoopOutcome::completed);
+  EXPECT_EQ(r.result.abandoned, 0u);
+  EXPECT_GE(r.result.yield_episodes, 1u) << "the load never reached the yield threshold";
+  EXPECT_GT(r.result.max_yield_deg, 5.0) << "a Δ this small does not test the path";
+  EXPECT_LE(r.worst_share, 1.0) << "at " << r.worst_share_t_s << " s";
+  // The shear the straps pass while the yield gives way stays the body's, not a slide: under a
+  // half the 40 N limit on every pad (13.7 N measured) (it reached 44 N on shoulder_left, linearized).
+  const PadForces& tare_x = r.trace->ticks().front().pad_shear_x_N;
+  const PadForces& tare_y = r.trace->ticks().front().pad_shear_y_N;
+  double worst_shear = 0.0;
+  for (const TickTelemetry& tick : r.trace->ticks()) {
+    if (tick.mode == LoopMode::stopped || !tick.pad_shear_sensed) continue;
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      worst_shear = std::max(worst_shear, std::hypot(tick.pad_shear_x_N[p] - tare_x[p],
+                                                     tick.pad_shear_y_N[p] - tare_y[p]));
+  }
+  std::fprintf(stderr, "worst tared shear %.1f N\n", worst_shear);
+  EXPECT_LT(worst_shear, 0.5 * 40.0);
+}
+
+}  // namespace
+}  // namespace dorsa::engine::testing
