@@ -46,6 +46,11 @@ class TeeSink final : public engine::TelemetrySink {
     first_.event(t_s, kind, message);
     if (second_) second_->event(t_s, kind, message);
   }
+  void event_with_details(double t_s, engine::LoopEventKind kind, std::string_view message,
+                          std::string_view details_json) noexcept override {
+    first_.event_with_details(t_s, kind, message, details_json);
+    if (second_) second_->event_with_details(t_s, kind, message, details_json);
+  }
 
  private:
   engine::TelemetrySink& first_;

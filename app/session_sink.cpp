@@ -190,4 +190,10 @@ void SessionSink::event(double t_s, engine::LoopEventKind kind, std::string_view
   recorder_.event(t_s, event_name(kind), message);
 }
 
+void SessionSink::event_with_details(double t_s, engine::LoopEventKind kind,
+                                     std::string_view message,
+                                     std::string_view details_json) noexcept {
+  recorder_.event(t_s, event_name(kind), message, details_json);
+}
+
 }  // namespace dorsa::app

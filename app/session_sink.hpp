@@ -24,6 +24,8 @@ class SessionSink final : public engine::TelemetrySink {
 
   void record(const engine::TickTelemetry& tick) noexcept override;
   void event(double t_s, engine::LoopEventKind kind, std::string_view message) noexcept override;
+  void event_with_details(double t_s, engine::LoopEventKind kind, std::string_view message,
+                          std::string_view details_json) noexcept override;
 
  private:
   /// One standard column of the schema and what fills it.

@@ -348,6 +348,39 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
   out.range = range.result();
   out.series = decimator.finish();
 
+  // Abandoned repetitions, per excursion: an abandoned one is not done, whatever came after.
+  std::vector<std::uint32_t> abandoned_in(segment_count, 0);
+  std::vector<json> events;
+  std::uint64_t bad_lines = 0;
+  if (session.read_events(events, bad_lines).ok()) {
+    double hold_start = std::numeric_limits<double>::quiet_NaN();  // NaN: no hold open
+    for (const json& e : events) {
+      const std::string kind = string_of(e, "kind");
+      const double t = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0.0;
+      if (kind == event_name(EventKind::force_hold)) {
+        ++out.force_holds;
+        hold_start = t;
+      } else if (kind == event_name(EventKind::force_release) && std::isfinite(hold_start)) {
+        out.force_hold_s += t - hold_start;
+        hold_start = std::numeric_limits<double>::quiet_NaN();
+      }
+      if (abandons_movement(kind)) {
+        ++out.abandoned_movements;
+        // The loop names the abandoned segment (0-based, details.segment): it counts against
+        // the excursion it belongs to (a hold at the far end belongs to the movement before).
+        const json& details = e.value("details", json::object());
+        if (plan && details.contains("segment") && details["segment"].is_number_integer()) {
+          const auto seg = details["segment"].get<std::int64_t>();
+          if (seg >= 0 && static_cast<std::size_t>(seg) < segment_count && excursion_of[seg] >= 0)
+            ++abandoned_in[static_cast<std::size_t>(excursion_of[seg])];
+        }
+      }
+      if (identifies_stiffness(kind) && e.contains("details"))
+        out.identified_stiffness = e["details"];
+      if (auto words = plain_words(kind, string_of(e, "message")))
+        out.events.push_back({t, kind, std::move(*words)});
+    }
+  }
   const bool completed = session.outcome() == Outcome::completed;
   out.plan_known = plan != nullptr;
   if (plan) {
@@ -382,45 +415,14 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
       }
       MovementFigures& m = out.movements[it->second];
       ++m.planned_reps;
-      if (done(i)) {
+      m.abandoned += abandoned_in[i];
+      if (done(i) && abandoned_in[i] == 0) {
         ++m.done_reps;
         if (reach[i]) m.achieved_deg.push_back(std::max(0.0, *reach[i]));
       }
     }
   }
 
-  std::vector<json> events;
-  std::uint64_t bad_lines = 0;
-  if (session.read_events(events, bad_lines).ok()) {
-    double hold_start = std::numeric_limits<double>::quiet_NaN();  // NaN: no hold open
-    for (const json& e : events) {
-      const std::string kind = string_of(e, "kind");
-      const double t = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0.0;
-      if (kind == event_name(EventKind::force_hold)) {
-        ++out.force_holds;
-        hold_start = t;
-      } else if (kind == event_name(EventKind::force_release) && std::isfinite(hold_start)) {
-        out.force_hold_s += t - hold_start;
-        hold_start = std::numeric_limits<double>::quiet_NaN();
-      }
-      if (abandons_movement(kind)) {
-        ++out.abandoned_movements;
-        const json& details = e.value("details", json::object());
-        if (plan && details.contains("segment") && details["segment"].is_number_integer()) {
-          const auto seg = details["segment"].get<std::int64_t>();
-          if (seg >= 0 && static_cast<std::size_t>(seg) < segment_count && excursion_of[seg] >= 0) {
-            const Segment& s = plan->segments[excursion_of[seg]];
-            for (MovementFigures& m : out.movements)
-              if (m.line == s.source.line) ++m.abandoned;
-          }
-        }
-      }
-      if (identifies_stiffness(kind) && e.contains("details"))
-        out.identified_stiffness = e["details"];
-      if (auto words = plain_words(kind, string_of(e, "message")))
-        out.events.push_back({t, kind, std::move(*words)});
-    }
-  }
   const json& summary = session.manifest().value("summary", json::object());
   if (summary.is_object() && summary.contains("identified_stiffness"))
     out.identified_stiffness = summary["identified_stiffness"];

@@ -56,6 +56,14 @@ class TelemetrySink {
   virtual void record(const TickTelemetry& tick) noexcept = 0;
   /// Rare; must not block either.
   virtual void event(double t_s, LoopEventKind kind, std::string_view message) noexcept = 0;
+  /// The same with structured details, `details_json` a JSON object's text (a movement_abandoned
+  /// names its segment, script line and repetition, so that a report can count abandons per
+  /// movement). A sink that keeps messages only takes the message.
+  virtual void event_with_details(double t_s, LoopEventKind kind, std::string_view message,
+                                  std::string_view details_json) noexcept {
+    static_cast<void>(details_json);
+    event(t_s, kind, message);
+  }
 };
 
 }  // namespace dorsa::engine

@@ -115,6 +115,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
   tick.has_truth = parts.truth != nullptr;
 
   LoopResult result;
+  Message details;  // an event's structured details (JSON object text), beside its message
   double cut_s = 0.0;
   bool force_holding = false;
   bool operator_paused = false;
@@ -308,15 +309,30 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       abandoned_segment = reference.segment ? *reference.segment : plan.segments.size() - 1;
       ++result.abandoned;
       const Segment& s = plan.segments[abandoned_segment];
-      parts.sink.event(
+      // Which repetition of its statement the segment is (a `repeat` or a warm-up writes one
+      // statement many times): the report counts abandons per movement and repetition by it.
+      std::size_t repetition = 1;
+      std::size_t repetitions = 0;
+      for (std::size_t i = 0; i < plan.segments.size(); ++i) {
+        if (plan.segments[i].source != s.source) continue;
+        ++repetitions;
+        if (i < abandoned_segment) ++repetition;
+      }
+      parts.sink.event_with_details(
           t_s, LoopEventKind::movement_abandoned,
-          message("segment {} (line {}) not completed: pad {} ({}) {:.1f} N, at least {:.0f} % "
-                  "of its {:.1f} N limit for {:.1f} s; yielded {:.1f} {:.1f} {:.1f} deg; back to "
-                  "neutral over {:.1f} s",
-                  abandoned_segment + 1, s.source.line, yielded.worst_pad + 1,
-                  pad_name(yielded.worst_pad), yielded.worst_N, 100.0 * force.stall_fraction,
-                  force_limit[yielded.worst_pad], yielded.held_s, d.offset_deg[0], d.offset_deg[1],
-                  d.offset_deg[2], back.duration_s()));
+          message("segment {} (line {}, repetition {} of {}) not completed: pad {} ({}) {:.1f} N, "
+                  "at least {:.0f} % of its {:.1f} N limit for {:.1f} s; yielded {:.1f} {:.1f} "
+                  "{:.1f} deg; back to neutral over {:.1f} s",
+                  abandoned_segment + 1, s.source.line, repetition, repetitions,
+                  yielded.worst_pad + 1, pad_name(yielded.worst_pad), yielded.worst_N,
+                  100.0 * force.stall_fraction, force_limit[yielded.worst_pad], yielded.held_s,
+                  d.offset_deg[0], d.offset_deg[1], d.offset_deg[2], back.duration_s()),
+          details("{{\"segment\": {}, \"line\": {}, \"repetition\": {}, \"repetitions\": {}, "
+                  "\"pad\": {}, \"force_N\": {:.1f}, \"limit_N\": {:.1f}, \"held_s\": {:.2f}, "
+                  "\"yield_deg\": [{:.2f}, {:.2f}, {:.2f}]}}",
+                  abandoned_segment, s.source.line, repetition, repetitions, yielded.worst_pad + 1,
+                  yielded.worst_N, force_limit[yielded.worst_pad], yielded.held_s, d.offset_deg[0],
+                  d.offset_deg[1], d.offset_deg[2]));
       yield.reset();
       yielded = ForceYieldOutput{};
       clock.set_rate_ceiling(1.0);

@@ -180,6 +180,82 @@ TEST_F(RunCommand, TheReportCarriesTheIdentifiedStiffnessOrWhyThereIsNone) {
       << text.out;
 }
 
+/// A movement the firm dummy resists beyond its limit, repeated twice, with a yield allowed only
+/// 2° of give (the models folder's force.toml, as a site would set it): each repetition is
+/// abandoned, the event names its segment, line and repetition, and the report counts the
+/// abandons against that movement and not its repetitions as done.
+TEST_F(RunCommand, AbandonedRepetitionsAreCountedPerMovementInTheReport) {
+  const fs::path models = dir_ / "models";
+  fs::copy(fs::path(DORSA_SOURCE_DIR) / "models", models, fs::copy_options::recursive);
+  {
+    // The site's settings: the yield may give 2° at most and a hold at the limit abandons after
+    // 2 s (the shipped file's own lines for these keys replaced).
+    std::ifstream in(models / "force.toml");
+    std::ostringstream kept;
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("max_yield_deg", 0) != 0 && line.rfind("abandon_after_s", 0) != 0)
+        kept << line << '\n';
+    in.close();
+    std::ofstream(models / "force.toml")
+        << kept.str() << "max_yield_deg = 2.0\nabandon_after_s = 2.0\n";
+  }
+  const std::string path = script("abandon.dorsa",
+                                  "therapy \"too far twice\"\n"
+                                  "force limit 20 N\n"
+                                  "repeat 2 {\n"
+                                  "  flexion 35 deg in 12 s\n"
+                                  "  hold 2 s\n"
+                                  "  neutral in 12 s\n"
+                                  "}\n"
+                                  "side flexion left 5 deg in 5 s\n"
+                                  "neutral in 5 s\n");
+  const ProcessResult r = run({"--models", models.string(), "run", path, "--sim", "--body", "firm",
+                               "--sessions", sessions_.string()});
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const fs::path folder = last_line(r.out);
+  std::vector<nlohmann::json> abandons;
+  for (const nlohmann::json& e : events(folder))
+    if (e.is_object() && e.value("kind", "") == "movement_abandoned") abandons.push_back(e);
+  ASSERT_EQ(abandons.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const nlohmann::json& d = abandons[i]["details"];
+    EXPECT_EQ(d.value("line", 0), 4) << d.dump();
+    EXPECT_EQ(d.value("repetition", 0), static_cast<int>(i + 1)) << d.dump();
+    EXPECT_EQ(d.value("repetitions", 0), 2) << d.dump();
+    EXPECT_EQ(d.value("segment", -1), static_cast<int>(3 * i)) << d.dump();  // 0-based
+    EXPECT_NE(abandons[i]
+                  .value("message", "")
+                  .find("(line 4, repetition " + std::to_string(i + 1) + " of 2) not completed"),
+              std::string::npos)
+        << abandons[i].dump();
+  }
+
+  const ProcessResult json =
+      run({"--models", models.string(), "report", folder.string(), "--json"});
+  ASSERT_EQ(json.status, 0) << json.err;
+  const nlohmann::json report = nlohmann::json::parse(json.out, nullptr, false);
+  ASSERT_TRUE(report.is_object()) << json.out;
+  const nlohmann::json& clinical = report["clinical"];
+  EXPECT_EQ(clinical.value("abandoned_movements", 0), 2) << clinical.dump(2);
+  bool flexion = false, side = false;
+  for (const nlohmann::json& m : clinical["movements"]) {
+    if (m.value("line", 0) == 4) {
+      flexion = true;
+      EXPECT_EQ(m.value("planned_repetitions", 0), 2) << m.dump();
+      EXPECT_EQ(m.value("abandoned", 0), 2) << m.dump();
+      EXPECT_EQ(m.value("done_repetitions", -1), 0) << m.dump();
+    } else if (m.value("line", 0) == 8) {
+      side = true;
+      EXPECT_EQ(m.value("abandoned", -1), 0) << m.dump();
+      EXPECT_EQ(m.value("done_repetitions", 0), 1) << m.dump();
+    }
+  }
+  EXPECT_TRUE(flexion && side) << clinical["movements"].dump(2);
+  const ProcessResult text = run({"--models", models.string(), "report", folder.string()});
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("(2 abandoned)"), std::string::npos) << text.out;
+}
+
 TEST_F(RunCommand, APatientsSessionsAreFiledUnderTheirId) {
   const std::string profile = script("p.toml",
                                      "id = \"p0042\"\nname = \"Test Patient\"\n\n[maxima]\n"

@@ -148,7 +148,8 @@ TEST(ForceYield, HeldAtTheLimitTheMovementIsAbandonedBackToNeutralAndThePlanGoes
   });
   ASSERT_NE(abandoned, events.end());
   ASSERT_NE(back, events.end());
-  EXPECT_NE(abandoned->message.find("segment 1 (line 3) not completed"), std::string::npos)
+  EXPECT_NE(abandoned->message.find("segment 1 (line 3, repetition 1 of 1) not completed"),
+            std::string::npos)
       << abandoned->message;
   EXPECT_NE(back->message.find("goes on with segment 4"), std::string::npos) << back->message;
 
@@ -308,7 +309,8 @@ TEST(ForceYield, ALargeYieldStaysOnThePadKeepingPathAndRelievesThePads) {
   EXPECT_GT(r.result.max_yield_deg, 5.0) << "a Δ this small does not test the path";
   EXPECT_LE(r.worst_share, 1.0) << "at " << r.worst_share_t_s << " s";
   // The shear the straps pass while the yield gives way stays the body's, not a slide: under a
-  // half the 40 N limit on every pad (13.7 N measured) (it reached 44 N on shoulder_left, linearized).
+  // half the 40 N limit on every pad (13.7 N measured) (it reached 44 N on shoulder_left,
+  // linearized).
   const PadForces& tare_x = r.trace->ticks().front().pad_shear_x_N;
   const PadForces& tare_y = r.trace->ticks().front().pad_shear_y_N;
   double worst_shear = 0.0;
