@@ -38,6 +38,7 @@ enum class EventKind : std::uint8_t {
   force_yield_end,
   movement_abandoned,
   returned_to_neutral,
+  hangup,
 };
 
 struct EventKindInfo {
@@ -95,6 +96,10 @@ inline constexpr std::array kEventKinds{
                   "orthosis returns to neutral"},
     EventKindInfo{EventKind::returned_to_neutral, "returned_to_neutral", false,
                   "back at neutral after an abandoned movement; the plan goes on or ends"},
+    // Logged by the console (app/console/) when the operator's terminal closes mid-therapy; the
+    // loop's own `stop` for it comes first in the log.
+    EventKindInfo{EventKind::hangup, "hangup", true,
+                  "the console's terminal closed during the therapy (SIGHUP): a protective stop"},
 };
 static_assert(is_enum_table(kEventKinds), "kEventKinds: one row per EventKind, in order");
 
