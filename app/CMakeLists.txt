@@ -5,6 +5,7 @@ add_library(dorsa_console_model STATIC
   console/live_view.cpp
   console/catalog.cpp
   console/review_view.cpp
+  console/text_fit.cpp
 )
 target_include_directories(dorsa_console_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_console_model PUBLIC dorsa_sessions dorsa_plan dorsa_dsl dorsa_engine

@@ -1,4 +1,5 @@
-// dorsa console [--sessions DIR] [SCRIPT [--sim [--body B] | --device PATH]] [--patient P]:
+// dorsa console [--sessions DIR] [SCRIPT [--sim [--body B] | --device PATH [--baud N]]]
+//               [--patient P]:
 // the physiotherapist's console (app/console/).
 #include <cstdlib>
 #include <memory>
@@ -32,8 +33,12 @@ Command add_console_command(CLI::App& parent, const Context& context) {
   cli->add_option("--body", options->body,
                   "Body strapped to the simulated orthosis (default medium; left/right on the run "
                   "screen changes it)");
-  cli->add_option("--device", options->device,
-                  "Serial device of the master controller (not available in this build)");
+  CLI::Option* device = cli->add_option(
+      "--device", options->device,
+      "Serial port of the orthosis's master controller (e.g. /dev/ttyUSB0, or the link of "
+      "`dorsa master-sim`): the run screen drives it, as `dorsa run --device` does");
+  cli->add_option("--baud", options->baud, "Baud rate of --device (default 115200, 8N1)")
+      ->needs(device);
   cli->add_option("--patient", options->patient, "Patient profile (TOML) chosen from the start");
   cli->add_option("--patients", options->patients_dir,
                   "Folder of patient profiles to choose from (default: $DORSA_HOME/patients, "
@@ -58,7 +63,7 @@ Command add_console_command(CLI::App& parent, const Context& context) {
       "terminal (SIGHUP) or SIGTERM during a therapy makes a protective stop; the session is "
       "recorded as stopped. Needs at least 80x24. docs/console.md.\nExit status: 0 left "
       "normally, 2 usage error or no terminal; after a signal during a therapy, the therapy's "
-      "status (3 stopped, 4 safety stop, 5 fault).");
+      "status (3 stopped, 4 safety stop, 5 fault, 6 link lost).");
   return Command{cli, [options, &context] {
                    if (options->patients_dir.empty())
                      options->patients_dir = home_folder_or(

@@ -23,7 +23,7 @@ Command add_demo_command(CLI::App& parent, const Context& context) {
                   "~/.local/share/dorsa/sessions)");
   cli->add_flag("--realtime", options->realtime, "Pace the loop by the clock");
   cli->footer("Exit status as for `dorsa run`.");
-  return Command{cli, [options, &context] { return run_simulated_session(*options, context); }};
+  return Command{cli, [options, &context] { return run_session(*options, context); }};
 }
 
 }  // namespace dorsa::app

@@ -12,6 +12,7 @@
 #include "app/exit_codes.hpp"
 #include "app/inputs.hpp"
 #include "app/session_sink.hpp"
+#include "device/serial/serial_port.hpp"
 #include "dsl/text/closest_word.hpp"
 #include "engine/control/controller_settings.hpp"
 #include "engine/plant/body.hpp"
@@ -57,6 +58,45 @@ class TeeSink final : public engine::TelemetrySink {
   engine::TelemetrySink* second_;
 };
 
+/// What a device session's manifest keeps of the master and the link (docs/protocol.md).
+nlohmann::json device_summary(const device::MasterLink& link, const device::MasterIdentity& id,
+                              const RunOptions& options) {
+  const device::LinkStatistics s = link.statistics();
+  nlohmann::json pads = nlohmann::json::array();
+  for (std::size_t p = 0; p < kPadCount; ++p)
+    pads.push_back({{"pad", std::string(pad_name(p))},
+                    {"force_N", id.pads.pad_force_N[p]},
+                    {"attached", (id.pads.attached >> p & 1U) != 0}});
+  return {{"path", options.device},
+          {"baud", options.baud},
+          {"protocol_version", id.hello.version},
+          {"master_firmware", id.hello.firmware},
+          {"master_capabilities", id.hello.capabilities},
+          {"master_state_at_end", std::string(device::master_state_name(link.master_state()))},
+          {"attach_check", pads},
+          {"link",
+           {{"frames_received", s.received.frames},
+            {"telemetry_frames", s.telemetry_frames},
+            {"frames_sent", s.sent_frames},
+            {"frames_not_sent", s.unsent_frames},
+            {"bytes_received", s.received.bytes},
+            {"crc_errors", s.received.crc_errors},
+            {"malformed_frames", s.received.malformed},
+            {"oversized_frames", s.received.oversized},
+            {"resyncs", s.received.resyncs},
+            {"discarded_bytes", s.received.discarded_bytes},
+            {"gaps", s.gaps},
+            {"missing_frames", s.missing_frames},
+            {"command_retries", s.retries},
+            {"longest_silence_s", s.longest_silence_s},
+            {"round_trips", s.round_trips},
+            {"round_trip_p50_s", s.round_trip_p50_s},
+            {"round_trip_p99_s", s.round_trip_p99_s},
+            {"round_trip_max_s", s.round_trip_max_s},
+            {"stop_reaction_s", s.stop_reaction_s >= 0.0 ? nlohmann::json(s.stop_reaction_s)
+                                                         : nlohmann::json(nullptr)}}}};
+}
+
 }  // namespace
 
 int exit_code(engine::LoopOutcome outcome) {
@@ -97,10 +137,19 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
                                                   std::ostream& err, int& exit_code) {
   const std::filesystem::path& models = context.models_dir;
   exit_code = kExitUsage;
-  if (!known_name("body", "bodies", options.body, engine::body_names(models), err) ||
+  const bool on_device = !options.device.empty();
+  // The body is the simulation's: on the device the patient is the body.
+  if ((!on_device &&
+       !known_name("body", "bodies", options.body, engine::body_names(models), err)) ||
       !known_name("controller", "controllers", options.controller, engine::controller_names(models),
                   err))
     return nullptr;
+  if (on_device && device::baud_constant(options.baud) == 0) {
+    err << "dorsa: --baud " << options.baud
+        << " is not a standard rate (9600, 19200, 38400, 57600, 115200, 230400, 460800, "
+           "921600)\n";
+    return nullptr;
+  }
 
   std::unique_ptr<PreparedRun> run(new PreparedRun);
   run->options_ = options;
@@ -127,6 +176,24 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
     return nullptr;
   }
   run->script_text_ = std::move(script.value->text);
+
+  if (on_device) {
+    device::DeviceSpec spec;
+    spec.models_dir = models;
+    spec.port = options.device;
+    spec.baud = options.baud;
+    spec.controller = options.controller;
+    Result<std::unique_ptr<device::DeviceRun>> prepared =
+        device::DeviceRun::prepare(script.value->plan, *run->map_, spec);
+    dsl::render(err, prepared.diagnostics, run->script_text_);
+    if (!prepared.ok()) {
+      exit_code = kExitInvalidInput;
+      return nullptr;
+    }
+    run->device_ = std::move(*prepared.value);
+    exit_code = kExitOk;
+    return run;
+  }
 
   engine::SimulationSpec spec;
   spec.models_dir = models;
@@ -175,30 +242,63 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
   return run;
 }
 
+bool PreparedRun::connect(std::ostream& err, int& exit_code) {
+  exit_code = kExitOk;
+  if (!device_ || master_) return true;
+  if (const device::ConnectStatus c = device_->connect(); !c.ok()) {
+    if (c.port_error != device::PortError::none) {
+      err << "dorsa: " << c.message << '\n';
+      exit_code = kExitUsage;
+    } else {
+      err << "dorsa: the orthosis on '" << options_.device << "': " << c.message << '\n';
+      exit_code = kExitFault;
+    }
+    return false;
+  }
+  master_ = device_->link().identity();
+  return true;
+}
+
 bool PreparedRun::start_recording(std::ostream& err) {
-  const engine::Simulation& sim = *simulation_;
   sessions::SessionInfo info;
   info.software_version = DORSA_VERSION;
-  info.therapy = sim.plan().name;
+  info.therapy = plan().name;
   info.script_path = options_.script;
   info.script_text = script_text_;
   info.patient_id = patient_ ? patient_->id : "";
-  info.plant = "sim";
-  info.plant_model = options_.body;
   info.controller = options_.controller;
-  info.controller_settings = {{"name", sim.controllers().name()},
-                              {"description", sim.controllers().settings().description},
-                              {"file", sim.controllers().settings().text}};
-  info.seed = options_.seed;
-  info.control_period_s = sim.spec().period_s;
+  sessions::ColumnOptions columns;
+  if (device_) {
+    if (!master_) {
+      err << "dorsa: the orthosis on '" << options_.device << "' is not connected\n";
+      return false;
+    }
+    const engine::ControllerSet& controllers = device_->controllers();
+    info.plant = "device";
+    info.plant_model = fmt::format("master firmware {}", device_->link().identity().hello.firmware);
+    info.controller_settings = {{"name", controllers.name()},
+                                {"description", controllers.settings().description},
+                                {"file", controllers.settings().text},
+                                {"runs_on", "master"}};
+    info.control_period_s = device_->spec().link.period_s;
+    columns.simulation_truth = false;
+  } else {
+    const engine::Simulation& sim = *simulation_;
+    info.plant = "sim";
+    info.plant_model = options_.body;
+    info.controller_settings = {{"name", sim.controllers().name()},
+                                {"description", sim.controllers().settings().description},
+                                {"file", sim.controllers().settings().text}};
+    info.seed = options_.seed;
+    info.control_period_s = sim.spec().period_s;
+    columns.simulation_truth = true;
+    columns.shear_cells = sim.plant().sensor_settings().pad_three_axis;
+  }
   const std::filesystem::path root = options_.sessions_root.empty()
                                          ? sessions::default_sessions_root()
                                          : std::filesystem::path(options_.sessions_root);
   if (const sessions::Status s = sessions::SessionRecorder::create(
-          root, info,
-          sessions::standard_columns({.simulation_truth = true,
-                                      .shear_cells = sim.plant().sensor_settings().pad_three_axis}),
-          {}, recorder_);
+          root, info, sessions::standard_columns(columns), {}, recorder_);
       !s.ok()) {
     err << "dorsa: cannot record the session under '" << root.string() << "': " << s.error << '\n';
     return false;
@@ -211,7 +311,7 @@ engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
   SessionSink session(*recorder_, identification_ ? &*identification_ : nullptr);
   TeeSink sink(session, also);
   engine::LoopSettings settings;
-  settings.realtime = options_.realtime;
+  settings.realtime = realtime();
   settings.attach_check = !options_.free_orthosis;
   if (settings.realtime) {
     // Paced by the clock, the tick must win the CPU over anything else of ours (the console's
@@ -221,12 +321,17 @@ engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
     priority.sched_priority = std::min(50, sched_get_priority_max(SCHED_FIFO));
     realtime_priority_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &priority) == 0;
   }
+  if (device_) return device_->run(sink, commands, settings);
   return simulation_->run(sink, commands, settings);
 }
 
 bool PreparedRun::finish(const engine::LoopResult& result, std::ostream& err) {
   nlohmann::json summary = loop_summary(result, options_);
-  if (options_.realtime) summary["pace"]["realtime_priority"] = realtime_priority_;
+  if (realtime()) summary["pace"]["realtime_priority"] = realtime_priority_;
+  if (device_) {
+    summary["device"] = device_summary(device_->link(), *master_, options_);
+    device_->disconnect();
+  }
   const sessions::Status finished =
       recorder_->finish({result.outcome, result.pace.overruns, std::move(summary)});
   if (!finished.ok())
@@ -234,9 +339,36 @@ bool PreparedRun::finish(const engine::LoopResult& result, std::ostream& err) {
   return finished.ok();
 }
 
-void PreparedRun::note(double t_s, std::string_view kind, std::string_view message,
+void PreparedRun::note(double t_s, EventKind kind, std::string_view message,
                        std::string_view details_json) {
-  if (recorder_) recorder_->event(t_s, kind, message, details_json);
+  if (recorder_) recorder_->event(t_s, event_name(kind), message, details_json);
+}
+
+const Plan& PreparedRun::plan() const {
+  return device_ ? device_->plan() : simulation_->plan();
+}
+
+const engine::SafetySettings& PreparedRun::safety() const {
+  return device_ ? device_->safety() : simulation_->safety();
+}
+
+std::string PreparedRun::describe() const {
+  if (device_) {
+    const device::MasterIdentity* id = master();
+    return fmt::format(
+        "on the orthosis at {} ({} baud{}); controller {} on the master, real time",
+        options_.device, options_.baud,
+        id ? fmt::format(", master firmware {}, protocol {}", id->hello.firmware, id->hello.version)
+           : std::string(", not connected"),
+        options_.controller);
+  }
+  return fmt::format("on the simulated orthosis with the {} body; controller {}, seed {}, {}{}",
+                     options_.body, options_.controller, options_.seed,
+                     options_.realtime ? "real time" : "as fast as it runs",
+                     options_.initial_error_deg > 0.0
+                         ? fmt::format("; every joint starts {:g} deg off its reference",
+                                       options_.initial_error_deg)
+                         : std::string{});
 }
 
 std::filesystem::path PreparedRun::folder() const {

@@ -80,13 +80,13 @@ Command add_run_command(CLI::App& parent, const Context& context) {
                                   << *old_dummy << "\n";
                      return static_cast<int>(kExitUsage);
                    }
-                   if (!options->device.empty()) return run_device_session(*options, context);
+                   if (!options->device.empty()) return run_session(*options, context);
                    if (!*simulated) {
                      *context.err << "dorsa: run: choose the orthosis to drive: --sim (the "
                                      "simulated one) or --device PATH (the real one)\n";
                      return static_cast<int>(kExitUsage);
                    }
-                   return run_simulated_session(*options, context);
+                   return run_session(*options, context);
                  }};
 }
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -35,11 +36,13 @@
 #include "app/console/plot.hpp"
 #include "app/console/review_view.hpp"
 #include "app/console/terminal.hpp"
+#include "app/console/text_fit.hpp"
 #include "app/exit_codes.hpp"
 #include "app/inputs.hpp"
 #include "app/prepared_run.hpp"
 #include "dsl/text/text_file.hpp"
 #include "engine/plant/body.hpp"
+#include "engine/safety/safety_settings.hpp"
 #include "engine/trajectory/linear_kinematic_map.hpp"
 #include "sessions/columns.hpp"
 #include "sessions/listing.hpp"
@@ -56,10 +59,34 @@ constexpr int kEscape = 27;
 
 enum class Screen { patients, therapies, run, live, sessions, review };
 
+/// One therapy started from the console: its control thread and what the screen keeps of it.
+/// The control thread connects (the device's handshake takes up to seconds: the screen must not
+/// freeze meanwhile), starts the recording, then runs the loop.
+struct ActiveRun {
+  std::unique_ptr<PreparedRun> run;
+  LiveSink sink;
+  engine::OperatorCommands commands;
+  std::thread control;
+  std::atomic<bool> started{false};    ///< connected and recording: the loop runs (or ran)
+  std::atomic<bool> loop_done{false};  ///< the control thread has ended, started or not
+  std::string start_error;             ///< why it never started (set before loop_done)
+  engine::LoopResult result;
+  ActiveRun* before = nullptr;  ///< the run shown before this one, shown again if it never starts
+  bool shown_live = false;      ///< the screen went to Live when the loop started
+  bool closed = false;  ///< the session is finished and its recorder closed (or never started)
+  std::string close_error;
+  std::deque<LiveEvent> events;
+  LiveHistory history;
+  bool operator_paused = false;
+  bool stop_asked = false;
+  std::string last_key;  ///< what the operator did last, shown on the live screen
+};
+
 /// SIGHUP (the terminal closed), SIGTERM and SIGINT, taken by sigtimedwait on a thread of its own
 /// with the signals blocked everywhere else: a hangup or the first SIGTERM/SIGINT makes a
 /// protective stop of the running therapy at once (the screen may be gone), a second one an
-/// emergency stop; the console then leaves once the orthosis is at rest.
+/// emergency stop; the console then leaves once the orthosis is at rest. A hangup is logged
+/// (`hangup`) before the stop it causes, so that the report's end reason says why.
 class Signals {
  public:
   Signals() {
@@ -74,12 +101,17 @@ class Signals {
         if (s < 0) continue;
         if (s == SIGHUP) hangup_.store(true, std::memory_order_release);
         const int n = received_.fetch_add(1, std::memory_order_acq_rel) + 1;
-        if (engine::OperatorCommands* c = commands_.load(std::memory_order_acquire)) {
-          if (n == 1)
-            c->stop();
-          else
-            c->emergency_stop();
+        const std::lock_guard lock(mutex_);
+        if (run_ == nullptr) continue;
+        if (n > 1) {
+          run_->commands.emergency_stop();
+          continue;
         }
+        if (s == SIGHUP && run_->started.load(std::memory_order_acquire))
+          run_->run->note(run_->sink.last_t_s(), EventKind::hangup,
+                          "the console's terminal closed (SIGHUP): protective stop, the orthosis "
+                          "slows to rest before the drive is cut");
+        run_->commands.stop();
       }
     });
   }
@@ -91,10 +123,12 @@ class Signals {
   Signals(const Signals&) = delete;
   Signals& operator=(const Signals&) = delete;
 
-  /// The commands of the therapy that runs now (null: none). They must outlive the console.
-  void watch(engine::OperatorCommands* commands) {
-    commands_.store(commands, std::memory_order_release);
-    if (commands != nullptr && received_.load(std::memory_order_acquire) > 0) commands->stop();
+  /// The therapy that runs now (null: none); it must outlive the console. Unwatched before its
+  /// session is closed: the signal thread never writes to a closed recorder.
+  void watch(ActiveRun* run) {
+    const std::lock_guard lock(mutex_);
+    run_ = run;
+    if (run != nullptr && received_.load(std::memory_order_acquire) > 0) run->commands.stop();
   }
   bool hangup() const { return hangup_.load(std::memory_order_acquire); }
   int received() const { return received_.load(std::memory_order_acquire); }
@@ -103,25 +137,9 @@ class Signals {
   sigset_t set_{}, previous_{};
   std::atomic<bool> done_{false}, hangup_{false};
   std::atomic<int> received_{0};
-  std::atomic<engine::OperatorCommands*> commands_{nullptr};
+  std::mutex mutex_;  ///< between the signal thread and watch(): never taken by the control thread
+  ActiveRun* run_ = nullptr;
   std::thread thread_;
-};
-
-/// One therapy started from the console: its control thread and what the screen keeps of it.
-struct ActiveRun {
-  std::unique_ptr<PreparedRun> run;
-  LiveSink sink;
-  engine::OperatorCommands commands;
-  std::thread control;
-  std::atomic<bool> loop_done{false};
-  engine::LoopResult result;
-  bool closed = false;  ///< the session is finished and its recorder closed
-  std::string close_error;
-  std::deque<LiveEvent> events;
-  LiveHistory history;
-  bool operator_paused = false;
-  bool stop_asked = false;
-  std::string last_key;  ///< what the operator did last, shown on the live screen
 };
 
 std::string format_time(double s) {
@@ -197,6 +215,10 @@ class Console {
     message_ = std::move(text), message_until_ = Clock::now() + std::chrono::seconds(6);
   }
   bool therapy_running() const { return active_ != nullptr && !active_->closed; }
+  /// Started, but not yet connected and recording (the device's handshake).
+  bool connecting() const {
+    return therapy_running() && !active_->started.load(std::memory_order_acquire);
+  }
 
   const ConsoleOptions& options_;
   const Context& context_;
@@ -220,7 +242,8 @@ class Console {
   std::optional<engine::LinearKinematicMap> map_;
   std::vector<std::string> bodies_;
   int body_choice_ = 0;
-  int plant_choice_ = 0;  ///< 0 simulator, 1 serial device
+  int plant_choice_ = 0;           ///< 0 simulator, 1 serial device
+  engine::SafetySettings safety_;  ///< for the run screen's attach check, before any run
   std::string run_problem_;
 
   std::vector<std::unique_ptr<ActiveRun>> runs_;  ///< kept to the end: signals may point at them
@@ -284,6 +307,10 @@ void Console::load_catalog() {
   for (std::size_t i = 0; i < bodies_.size(); ++i)
     if (bodies_[i] == options_.body) body_choice_ = static_cast<int>(i);
   if (!options_.device.empty()) plant_choice_ = 1;
+  if (Result<engine::SafetySettings> safety = engine::load_safety_settings(
+          context_.models_dir / std::string(engine::kSafetySettingsFile));
+      safety.ok())
+    safety_ = *safety.value;
 }
 
 const PatientProfile* Console::patient() const {
@@ -333,16 +360,28 @@ void Console::poll_run() {
     if (a.events.size() > 200) a.events.pop_front();
   }
   a.history.absorb(a.sink.latest());
+  if (!a.shown_live && a.started.load(std::memory_order_acquire)) {
+    a.shown_live = true;
+    if (screen_ == Screen::run) screen_ = Screen::live;
+  }
   if (!a.closed && a.loop_done.load(std::memory_order_acquire)) {
     a.control.join();
-    if (signals_->hangup())
-      a.run->note(a.result.duration_s, "hangup",
-                  "the console's terminal closed (SIGHUP): protective stop, the orthosis slowed "
-                  "to rest before the drive was cut");
+    if (!a.started.load(std::memory_order_acquire)) {
+      // Never connected or never recorded: nothing moved. Back to the run screen with why; the
+      // port is closed now, so that the next try can open it.
+      signals_->watch(nullptr);  // first: the signal thread may be using it
+      run_problem_ = a.start_error;
+      a.closed = true;
+      a.run.reset();
+      active_ = a.before;
+      if (screen_ == Screen::live) screen_ = Screen::run;
+      if (leaving_) quit_ = true;
+      return;
+    }
+    signals_->watch(nullptr);  // before the session closes: see Signals::watch
     std::ostringstream err;
     if (!a.run->finish(a.result, err)) a.close_error = err.str();
     a.closed = true;
-    signals_->watch(nullptr);
     if (leaving_) quit_ = true;
   }
 }
@@ -351,7 +390,12 @@ void Console::poll_run() {
 // Keys
 
 void Console::emergency_stop() {
-  if (therapy_running()) {
+  if (connecting()) {
+    // Latched: the control thread does not start the loop after the handshake.
+    active_->commands.emergency_stop();
+    confirm_quit_ = false;
+    message("emergency stop: the therapy will not start; nothing has moved");
+  } else if (therapy_running()) {
     active_->commands.emergency_stop();
     active_->last_key = "EMERGENCY STOP";
     screen_ = Screen::live;
@@ -370,7 +414,7 @@ void Console::leave_when_at_rest() {
   active_->stop_asked = true;
   active_->last_key = "stop, then leave";
   leaving_ = true;
-  screen_ = Screen::live;
+  if (!connecting()) screen_ = Screen::live;
 }
 
 void Console::start_therapy() {
@@ -379,10 +423,11 @@ void Console::start_therapy() {
     run_problem_ = "a therapy is running: stop it first";
     return;
   }
-  if (plant_choice_ == 1) {
+  if (plant_choice_ == 1 && options_.device.empty()) {
     run_problem_ =
-        "no serial device can be driven by this build: the master controller's driver "
-        "(issue 10, `dorsa run --device`) has not landed; choose the simulator";
+        "no serial device given: start the console with --device PATH [--baud N] (the "
+        "orthosis's master controller, or the link of `dorsa master-sim`), or choose the "
+        "simulator";
     return;
   }
   if (therapies_.empty()) {
@@ -404,6 +449,10 @@ void Console::start_therapy() {
   run.sessions_root = options_.sessions_root;
   run.seed = options_.seed;
   run.realtime = true;  // a live session moves at the pace of the patient, always
+  if (plant_choice_ == 1) {
+    run.device = options_.device;
+    run.baud = options_.baud;
+  }
 
   std::ostringstream err;
   int status = 0;
@@ -412,18 +461,26 @@ void Console::start_therapy() {
     run_problem_ = err.str();
     return;
   }
-  if (!prepared->start_recording(err)) {
-    run_problem_ = err.str();
-    return;
-  }
   auto active = std::make_unique<ActiveRun>();
   active->run = std::move(prepared);
+  active->before = active_;
   ActiveRun* a = active.get();
   runs_.push_back(std::move(active));
   active_ = a;
-  signals_->watch(&a->commands);
+  signals_->watch(a);
   a->control = std::thread([a] {
-    a->result = a->run->run(a->commands, &a->sink);
+    std::ostringstream problem;
+    int exit_code = 0;
+    if (!a->run->connect(problem, exit_code)) {
+      a->start_error = problem.str();
+    } else if (a->commands.stop_requested() || a->commands.emergency_stop_requested()) {
+      a->start_error = "stopped before it started: nothing moved, nothing was recorded";
+    } else if (!a->run->start_recording(problem)) {
+      a->start_error = problem.str();
+    } else {
+      a->started.store(true, std::memory_order_release);
+      a->result = a->run->run(a->commands, &a->sink);
+    }
     a->loop_done.store(true, std::memory_order_release);
   });
   // The screen yields to the control thread: drawing flat out must not take its core (created
@@ -432,7 +489,7 @@ void Console::start_therapy() {
     ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10);
     lowered_priority_ = true;
   }
-  screen_ = Screen::live;
+  // The screen goes to Live once the loop runs (poll_run): the device connects first.
 }
 
 void Console::on_list_key(int key, int& selected, int count) {
@@ -492,6 +549,15 @@ void Console::on_key(int key) {
       break;
   }
   // Space and s act on a running therapy from any screen: stopping must never need navigating.
+  if (connecting() && (key == ' ' || key == 's' || key == 'S')) {
+    if (key == ' ') {
+      message("connecting to the orthosis: nothing moves yet; s or e cancels the start");
+    } else {
+      active_->commands.stop();  // latched: the loop does not start
+      message("stop: the therapy will not start; nothing has moved");
+    }
+    return;
+  }
   if (therapy_running() && (key == ' ' || key == 's' || key == 'S')) {
     ActiveRun& a = *active_;
     if (key == ' ') {
@@ -576,7 +642,12 @@ void Console::draw_frame(std::string_view title) {
   // The emergency stop is on every screen; while a therapy runs, its state is too.
   const std::string stop = " e/Esc EMERGENCY STOP ";
   t.put(0, t.width() - columns_of(stop), stop, Style::emergency);
-  if (therapy_running() && screen_ != Screen::live) {
+  if (connecting()) {
+    const std::string strip = fmt::format(" CONNECTING to the orthosis at {}   s cancels ",
+                                          active_->run->options().device);
+    t.fill(1, 0, Style::near);
+    t.put(1, 0, strip, Style::near);
+  } else if (therapy_running() && screen_ != Screen::live) {
     const LiveFrame& f = active_->sink.latest();
     const std::string strip = fmt::format(
         " THERAPY {}  {}  {} left   space pause/resume  s stop  4 live ",
@@ -800,24 +871,45 @@ void Console::draw_run() {
         fmt::format("{} simulated orthosis (MuJoCo), body: < {} >  (left/right to change)",
                     plant_choice_ == 0 ? "(x)" : "( )", body),
         plant_choice_ == 0 ? Style::selected : Style::normal);
-  t.put(row++, 4,
-        fmt::format("{} serial device {}", plant_choice_ == 1 ? "(x)" : "( )",
-                    options_.device.empty() ? std::string() : options_.device),
-        plant_choice_ == 1 ? Style::selected : Style::normal);
-  t.put(row++, 8, "not available: the master controller's driver (issue 10) has not landed",
-        Style::dim);
+  const std::string device_mark = plant_choice_ == 1 ? "(x)" : "( )";
+  const Style device_style = plant_choice_ == 1 ? Style::selected : Style::normal;
+  if (options_.device.empty()) {
+    t.put(row++, 4,
+          device_mark + " serial device: none given (start the console with --device PATH)",
+          device_style);
+    t.put(row++, 8, "the master's controllers drive the joints; same supervisor and record",
+          Style::dim);
+  } else {
+    t.put(row++, 4,
+          fmt::format("{} serial device, {} baud: the master controller (its controllers drive",
+                      device_mark, options_.baud),
+          device_style);
+    t.put(row++, 8,
+          "the joints) at " + keep_end(options_.device, t.width() - 24, g.unicode ? "…" : "..."),
+          device_style);
+  }
   ++row;
   t.put(row++, 2, "Attach check:", Style::key);
-  t.put(row++, 4, "none in this build: the supervisor's attach check (issue 8) has not landed;",
-        Style::near);
-  t.put(row++, 4, "check the six pads and their straps by hand before starting.", Style::near);
+  t.put(row++, 4,
+        fmt::format("before the first movement each of the six pads must read {:g} to {:g} N",
+                    safety_.attach_min_N, safety_.attach_max_N));
+  t.put(row++, 4, "(strapped, not crushed); otherwise the start is refused and nothing moves.");
   ++row;
   t.put(row++, 2,
-        fmt::format("Controller {}, seed {}, paced in real time (T = 10 ms).", options_.controller,
-                    options_.seed),
+        plant_choice_ == 1
+            ? fmt::format("Controller {} on the master, paced in real time (T = 10 ms).",
+                          options_.controller)
+            : fmt::format("Controller {}, seed {}, paced in real time (T = 10 ms).",
+                          options_.controller, options_.seed),
         Style::dim);
-  t.put(row++, 2, "Enter starts the therapy. Then space pauses, s stops, e or Esc: emergency.");
-  for (const std::string& line : lines_of(run_problem_))
+  if (connecting())
+    t.put(row++, 2,
+          fmt::format("Connecting to the orthosis at {} (up to {:g} s) ... s or e cancels.",
+                      active_->run->options().device, device::LinkSettings{}.handshake_timeout_s),
+          Style::near);
+  else
+    t.put(row++, 2, "Enter starts the therapy. Then space pauses, s stops, e or Esc: emergency.");
+  for (const std::string& line : wrap(run_problem_, t.width() - 4))
     if (row < t.height() - 2) t.put(row++, 2, line, Style::over);
   draw_keys({{g.up_down, "plant"}, {"<- ->", "body"}, {"Enter", "START"}, {"1-5", "screens"}});
 }
@@ -835,8 +927,7 @@ void Console::draw_live() {
   const PreparedRun& run = *a.run;
   const LiveFrame& frame = a.sink.latest();
   const int W = t.width(), H = t.height();
-  const LiveView v =
-      live_view(frame, run.plan(), run.simulation().safety(), a.events, a.closed, g.unicode, 8);
+  const LiveView v = live_view(frame, run.plan(), run.safety(), a.events, a.closed, g.unicode, 8);
 
   // Row 1: the state, big and first.
   const Style state_style = style_of(v.state_level);

@@ -19,7 +19,8 @@ struct ConsoleOptions {
   bool sim = false;
   std::string body = "medium";
   std::string controller = "twisting";
-  std::string device;  ///< a serial device (not available in this build; said so on screen)
+  std::string device;           ///< the serial port of the orthosis's master; empty: none
+  std::uint32_t baud = 115200;  ///< of `device`
   std::uint64_t seed = 1;
   /// Longest wait for a key between two frames: 50 ms draws 20 frames a second; 0 draws as fast
   /// as the terminal takes it (the test of the engine's independence from the screen).

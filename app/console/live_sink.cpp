@@ -21,6 +21,7 @@ TickErrors tick_errors(const engine::TickTelemetry& tick) {
 }
 
 void LiveSink::record(const engine::TickTelemetry& tick) noexcept {
+  last_t_s_.store(tick.t_s, std::memory_order_release);
   const TickErrors errors = tick_errors(tick);
   double pad_max = 0.0;
   for (const double f : tick.pad_force_N)

@@ -70,6 +70,8 @@ class LiveSink final : public engine::TelemetrySink {
   }
   /// Reader: the next event not yet taken.
   bool next_event(LiveEvent& out) { return events_.pop(out); }
+  /// Any thread: the session time of the latest tick (0 before the first).
+  double last_t_s() const { return last_t_s_.load(std::memory_order_acquire); }
   /// Events the queue had no room for (the session's log still has them all).
   std::uint64_t dropped_events() const { return dropped_events_.load(std::memory_order_relaxed); }
 
@@ -77,6 +79,8 @@ class LiveSink final : public engine::TelemetrySink {
   TripleBuffer<LiveFrame> frames_;
   boost::lockfree::spsc_queue<LiveEvent, boost::lockfree::capacity<256>> events_;
   std::atomic<std::uint64_t> dropped_events_{0};
+  std::atomic<double> last_t_s_{0.0};
+  static_assert(std::atomic<double>::is_always_lock_free, "the control thread never locks");
   // The writer's running state.
   std::uint64_t ticks_ = 0;
   std::uint64_t buckets_ = 0;

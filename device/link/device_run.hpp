@@ -52,8 +52,12 @@ class DeviceRun {
   [[nodiscard]] const Plan& plan() const { return plan_; }
   [[nodiscard]] const engine::ControllerSet& controllers() const { return controllers_; }
   [[nodiscard]] const DeviceSpec& spec() const { return spec_; }
-  /// Valid after connect().
+  /// The supervisor's settings, with the link's backstop on stale frames.
+  [[nodiscard]] const engine::SafetySettings& safety() const { return safety_; }
+  /// Valid after connect() until disconnect().
   [[nodiscard]] MasterLink& link() { return *link_; }
+  /// Closes the port (after the run), so that another run can open it.
+  void disconnect() { link_.reset(); }
 
  private:
   DeviceRun(Plan plan, DeviceSpec spec, const JointLimits& limits,

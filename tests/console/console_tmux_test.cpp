@@ -88,7 +88,29 @@ class Console : public ::testing::Test {
   }
   void TearDown() override {
     tmux_.reset();
+    master_.reset();
     if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  /// `dorsa master-sim` on a pseudo-terminal of its own (the emulated orthosis's master), with
+  /// extra options (its faults); waits for its link.
+  void start_master(const std::vector<std::string>& extra = {}) {
+    link_ = dir_ / "ttyDORSA";
+    fs::create_directories(dir_ / "master");
+    std::vector<std::string> argv{DORSA_EXECUTABLE, "master-sim", "--link", link_.string(),
+                                  "--body",         "medium",     "--seed", "3"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    master_ = std::make_unique<testing::Process>(
+        argv, dir_ / "master",
+        std::vector<std::string>{"DORSA_MODELS=" + std::string(DORSA_SOURCE_DIR) + "/models"});
+    ASSERT_TRUE(master_->wait_for_output("listening", 20s)) << master_->out() << master_->err();
+    ASSERT_TRUE(fs::is_symlink(link_));
+  }
+  /// Ends the emulator as an operator would (SIGTERM): it leaves cleanly and takes its link.
+  void stop_master() {
+    master_->signal(SIGTERM);
+    EXPECT_EQ(master_->wait(), 0) << master_->err();
+    EXPECT_FALSE(fs::exists(fs::symlink_status(link_))) << "the link outlived master-sim";
   }
 
   fs::path therapy(const std::string& name, const std::string& text) {
@@ -166,8 +188,9 @@ class Console : public ::testing::Test {
   }
 
   std::string name_;
-  fs::path dir_, sessions_;
+  fs::path dir_, sessions_, link_;
   std::unique_ptr<Tmux> tmux_;
+  std::unique_ptr<testing::Process> master_;
 };
 
 TEST_F(Console, At80x24ATherapyRunsPausesResumesAndEmergencyStopsAndTheSessionSaysSo) {
@@ -175,7 +198,7 @@ TEST_F(Console, At80x24ATherapyRunsPausesResumesAndEmergencyStopsAndTheSessionSa
   tmux_->start(console(script.string() + " --sim --body medium"), 80, 24);
   ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
   EXPECT_NE(tmux_->last().find("EMERGENCY STOP"), std::string::npos);
-  EXPECT_NE(tmux_->last().find("not available"), std::string::npos);  // the device, said plainly
+  EXPECT_NE(tmux_->last().find("serial device: none given"), std::string::npos);  // said plainly
   tmux_->keys({"Enter"});
   ASSERT_TRUE(tmux_->wait_for(R"(● RUN .*t 0:01)")) << tmux_->last();
   const std::string first = tmux_->last();
@@ -342,10 +365,19 @@ TEST_F(Console, ClosingTheTerminalMidTherapyStopsItSafelyAndRecordsWhy) {
   const nlohmann::json json = report(folders[0]);
   EXPECT_EQ(json.value("outcome", ""), "stopped");  // closed by its writer, not found dead
   EXPECT_FALSE(json["summary"].value("emergency_stop", true));  // a protective, controlled stop
-  ASSERT_TRUE(json["end_reason"].is_object());
-  EXPECT_EQ(json["end_reason"].value("kind", ""), "stop");
+  // Why it ended is the hangup, logged before the stop it caused, in the report's plain words.
+  ASSERT_TRUE(json["end_reason"].is_object()) << json.dump(2);
+  EXPECT_EQ(json["end_reason"].value("kind", ""), "hangup") << json["end_reason"];
+  EXPECT_EQ(json["event_counts"].value("hangup", 0), 1) << json["event_counts"];
   const auto kinds = event_kinds(folders[0]);
-  EXPECT_TRUE(has(kinds, "hangup"));
+  ASSERT_TRUE(has(kinds, "hangup") && has(kinds, "stop"));
+  EXPECT_LT(std::find(kinds.begin(), kinds.end(), "hangup"),
+            std::find(kinds.begin(), kinds.end(), "stop"));
+  std::string words;
+  for (const nlohmann::json& e : json["clinical"]["events"])
+    if (e.value("kind", "") == "hangup") words = e.value("words", "");
+  EXPECT_NE(words.find("the console's screen was closed"), std::string::npos)
+      << json["clinical"]["events"].dump(2);
   EXPECT_LT(json["summary"].value("plan_time_s", 99.0), 10.0);  // it did not run on to the end
 }
 
@@ -393,6 +425,102 @@ TEST_F(Console, DrawingFlatOutTheLoopKeepsItsTicks) {
   EXPECT_GT(n, 10u * 12u) << "fewer than 10 frames a second";  // 12 s of session at least
   std::cout << "frames drawn: " << n << "; pace with the console " << pace << ", without " << base
             << '\n';
+}
+
+TEST_F(Console, OnTheDeviceTheRunScreenDrivesTheMasterAndTheSessionRecordsTheDevice) {
+  const fs::path script = short_therapy(6);  // 26 s
+  start_master();
+  tmux_->start(console(script.string() + " --device " + link_.string()), 80, 24);
+  ASSERT_TRUE(tmux_->wait_for(R"(\(x\) serial device, 115200 baud)")) << tmux_->last();
+  EXPECT_NE(tmux_->last().find("ttyDORSA"), std::string::npos) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN .*t 0:01)")) << tmux_->last();
+  const std::string first = tmux_->last();
+  EXPECT_NE(first.find("every pad attached"), std::string::npos) << first;  // the master's pads
+  ASSERT_TRUE(tmux_->wait_for(R"(t 0:03)")) << tmux_->last();
+  const std::string later = tmux_->last();
+  EXPECT_NE(clock_of(first), clock_of(later));
+  EXPECT_NE(joints_of(first), joints_of(later)) << first << later;  // the master moves it
+  EXPECT_TRUE(master_->wait_for_output("started: following the reference stream", 1s))
+      << master_->out();
+
+  tmux_->keys({"s"});  // a protective stop, as on the simulator
+  ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();
+  EXPECT_TRUE(master_->wait_for_output("stop (category 1)", 2s)) << master_->out();
+  const std::vector<fs::path> folders = session_folders();
+  ASSERT_EQ(folders.size(), 1u);
+  const nlohmann::json manifest = json_file(folders[0] / "manifest.json");
+  EXPECT_EQ(manifest.value("outcome", ""), "stopped") << manifest.dump(2);
+  EXPECT_EQ(manifest["plant"].value("kind", ""), "device");
+  EXPECT_EQ(manifest["plant"].value("model", ""), "master firmware 1");
+  const nlohmann::json& device = manifest["summary"]["device"];
+  EXPECT_EQ(device.value("path", ""), link_.string());
+  EXPECT_EQ(device.value("baud", 0), 115200);
+  EXPECT_EQ(device.value("protocol_version", 0), 1);
+  EXPECT_GT(device["link"].value("telemetry_frames", 0), 250) << device.dump();
+  EXPECT_EQ(device["link"].value("crc_errors", -1), 0) << device.dump();
+  EXPECT_FALSE(manifest["summary"].value("emergency_stop", true));
+  const nlohmann::json json = report(folders[0]);
+  EXPECT_EQ(json.value("outcome", ""), "stopped");
+  ASSERT_TRUE(json["end_reason"].is_object()) << json.dump(2);
+  EXPECT_EQ(json["end_reason"].value("kind", ""), "stop");
+
+  // The port was let go: a second therapy on the same master connects again.
+  tmux_->keys({"3"});
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● [A-Z]+ .*t 0:0)")) << tmux_->last();
+  EXPECT_EQ(tmux_->last().find("busy"), std::string::npos) << tmux_->last();
+  tmux_->keys({"e"});
+  ASSERT_TRUE(tmux_->wait_for(R"(session [a-z_]+: )")) << tmux_->last();
+  EXPECT_EQ(session_folders().size(), 2u);
+  tmux_->keys({"q"});
+  stop_master();
+}
+
+TEST_F(Console, TheMasterVanishingMidSessionEndsItAsLinkLostOnScreen) {
+  const fs::path script = short_therapy(6);  // 26 s
+  start_master({"--vanish-at", "2.5"});
+  tmux_->start(console(script.string() + " --device " + link_.string()), 80, 24);
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN .*t 0:01)")) << tmux_->last();
+  ASSERT_TRUE(tmux_->wait_for(R"(session link_lost: )")) << tmux_->last();
+  EXPECT_NE(tmux_->last().find("link_lost"), std::string::npos);
+  EXPECT_NE(tmux_->last().find("STOPPED"), std::string::npos) << tmux_->last();
+  EXPECT_EQ(master_->wait(), 0) << master_->err();  // it vanished as asked
+
+  const std::vector<fs::path> folders = session_folders();
+  ASSERT_EQ(folders.size(), 1u);
+  const nlohmann::json json = report(folders[0]);
+  EXPECT_EQ(json.value("outcome", ""), "link_lost") << json.dump(2);
+  EXPECT_TRUE(has(event_kinds(folders[0]), "link_lost"));
+  const nlohmann::json manifest = json_file(folders[0] / "manifest.json");
+  EXPECT_EQ(manifest["counts"].value("dropped_records", -1), 0);
+  EXPECT_GE(manifest["counts"].value("written_records", 0), 200);  // the 2.5 s before the loss
+  EXPECT_LT(manifest["summary"].value("plan_time_s", 99.0), 4.0);
+  tmux_->keys({"q"});  // nothing runs: it leaves without asking
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (tmux_->pane_pid() > 0 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_LE(tmux_->pane_pid(), 0) << "the console did not leave";
+}
+
+TEST_F(Console, ADeviceThatCannotBeOpenedIsSaidOnTheRunScreenAndNothingIsRecorded) {
+  const fs::path script = short_therapy(2);
+  tmux_->start(console(script.string() + " --device " + (dir_ / "no-such-tty").string()), 80, 24);
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for("no such device")) << tmux_->last();  // wrapped to the screen
+  EXPECT_NE(tmux_->last().find("dorsa:"), std::string::npos) << tmux_->last();
+  EXPECT_NE(tmux_->last().find("Enter starts the therapy"), std::string::npos) << tmux_->last();
+  EXPECT_TRUE(session_folders().empty()) << "nothing moved: nothing may be recorded";
+  tmux_->keys({"Up"});  // the simulator instead: the same screen runs it
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN )")) << tmux_->last();
+  tmux_->keys({"e"});
+  ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();
+  tmux_->keys({"q"});
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 // The console's screen models: what an operator would read, without a terminal.
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -11,6 +13,7 @@
 #include "app/console/live_sink.hpp"
 #include "app/console/live_view.hpp"
 #include "app/console/plot.hpp"
+#include "app/console/text_fit.hpp"
 #include "dsl/dsl.hpp"
 
 namespace dorsa::app::console {
@@ -287,6 +290,47 @@ TEST_F(Catalog, PatientsAreListedWithTheirLimitsAndErrors) {
   EXPECT_FALSE(patients[1].profile);
   EXPECT_NE(patients[1].problem.find("b.toml:2:1: error:"), std::string::npos)
       << patients[1].problem;
+}
+
+TEST(TextFit, KeepEndKeepsTheEndOfAPathThatDoesNotFit) {
+  EXPECT_EQ(keep_end("/dev/ttyUSB0", 20, "…"), "/dev/ttyUSB0");
+  EXPECT_EQ(keep_end("/tmp/a-long-folder/ttyDORSA", 12, "…"), "…er/ttyDORSA");
+  EXPECT_EQ(keep_end("/tmp/a-long-folder/ttyDORSA", 12, "..."), ".../ttyDORSA");
+  EXPECT_EQ(keep_end("/tmp/é/ñ", 4, "…"), "…é/ñ");  // never half a code point
+  EXPECT_EQ(keep_end("abcdef", 0, "..."), "");
+}
+
+TEST(TextFit, WrapBreaksAtSpacesAndInsideAWordTooLongForALine) {
+  EXPECT_EQ(wrap("dorsa: the port is busy", 12),
+            (std::vector<std::string>{"dorsa: the", "port is busy"}));
+  EXPECT_EQ(wrap("dorsa: '/tmp/abcdefghij' missing", 10),
+            (std::vector<std::string>{"dorsa:", "'/tmp/abcd", "efghij'", "missing"}));
+  EXPECT_EQ(wrap("one\n\ntwo\n", 10), (std::vector<std::string>{"one", "", "two"}));
+  EXPECT_TRUE(wrap("", 10).empty());
+}
+
+TEST(TextFit, WrapNeverExceedsTheWidthAndLosesNoCharacterSeeded) {
+  std::mt19937 random(20261218);
+  const std::vector<std::string> pieces{"a", "bc", " ", "  ", "°", "→", "/dev/tty", "x"};
+  for (int trial = 0; trial < 500; ++trial) {
+    std::string text;
+    const int n = std::uniform_int_distribution<int>(0, 40)(random);
+    for (int i = 0; i < n; ++i)
+      text += pieces[std::uniform_int_distribution<std::size_t>(0, pieces.size() - 1)(random)];
+    const int width = std::uniform_int_distribution<int>(1, 12)(random);
+    std::string joined, original;
+    for (const std::string& line : wrap(text, width)) {
+      int columns = 0;
+      for (const char c : line)
+        columns += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+      EXPECT_LE(columns, width) << "'" << text << "' at " << width;
+      joined += line;
+    }
+    for (const char c : text)
+      if (c != ' ') original += c;
+    joined.erase(std::remove(joined.begin(), joined.end(), ' '), joined.end());
+    EXPECT_EQ(joined, original) << "'" << text << "' at " << width;
+  }
 }
 
 }  // namespace
