@@ -523,5 +523,93 @@ TEST_F(Console, ADeviceThatCannotBeOpenedIsSaidOnTheRunScreenAndNothingIsRecorde
   tmux_->keys({"q"});
 }
 
+TEST_F(Console, SOnTheLiveScreenIsAProtectiveStopAndTheReportSaysSo) {
+  const fs::path script = short_therapy(6);  // 26 s
+  tmux_->start(console(script.string() + " --sim"), 80, 24);
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN .*t 0:01)")) << tmux_->last();
+  tmux_->keys({"s"});
+  ASSERT_TRUE(tmux_->wait_for(R"(\[protective stop\])")) << tmux_->last();
+  ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();
+  EXPECT_NE(tmux_->last().find("r review it"), std::string::npos);  // the console stays open
+
+  const std::vector<fs::path> folders = session_folders();
+  ASSERT_EQ(folders.size(), 1u);
+  const nlohmann::json json = report(folders[0]);
+  ASSERT_TRUE(json.is_object());
+  EXPECT_EQ(json.value("outcome", ""), "stopped");
+  EXPECT_FALSE(json["summary"].value("emergency_stop", true));  // slowed to rest, then cut
+  ASSERT_TRUE(json["end_reason"].is_object()) << json.dump(2);
+  EXPECT_EQ(json["end_reason"].value("kind", ""), "stop");
+  EXPECT_EQ(json["event_counts"].value("stop", 0), 1) << json["event_counts"];
+  EXPECT_EQ(json["event_counts"].value("emergency_stop", -1), 0) << json["event_counts"];
+  EXPECT_EQ(json["event_counts"].value("power_off", 0), 1) << json["event_counts"];
+  EXPECT_LT(json["summary"].value("plan_time_s", 99.0), 6.0);  // it did not run on
+  tmux_->keys({"q"});
+}
+
+TEST_F(Console, EOnTheLiveScreenIsAnEmergencyStopAndTheReportSaysSo) {
+  const fs::path script = short_therapy(6);
+  tmux_->start(console(script.string() + " --sim"), 80, 24);
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN .*t 0:01)")) << tmux_->last();
+  tmux_->keys({"e"});
+  ASSERT_TRUE(tmux_->wait_for(R"(\[EMERGENCY STOP\])")) << tmux_->last();
+  ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();
+
+  const std::vector<fs::path> folders = session_folders();
+  ASSERT_EQ(folders.size(), 1u);
+  const nlohmann::json json = report(folders[0]);
+  ASSERT_TRUE(json.is_object());
+  EXPECT_EQ(json.value("outcome", ""), "stopped");
+  EXPECT_TRUE(json["summary"].value("emergency_stop", false));
+  ASSERT_TRUE(json["end_reason"].is_object()) << json.dump(2);
+  EXPECT_EQ(json["end_reason"].value("kind", ""), "emergency_stop");
+  EXPECT_EQ(json["event_counts"].value("emergency_stop", 0), 1) << json["event_counts"];
+  EXPECT_EQ(json["event_counts"].value("stop", -1), 0) << json["event_counts"];
+  // Category 0: the drive is cut at the next tick, not after slowing down.
+  ASSERT_TRUE(json["summary"]["stop_decided_s"].is_number()) << json["summary"];
+  ASSERT_TRUE(json["summary"]["power_off_s"].is_number()) << json["summary"];
+  EXPECT_LE(json["summary"]["power_off_s"].get<double>() -
+                json["summary"]["stop_decided_s"].get<double>(),
+            0.02)
+      << json["summary"];
+  tmux_->keys({"q"});
+}
+
+TEST_F(Console, EInsideTheQuitDialogOnAnotherScreenStopsAtOnceAndStaysOpen) {
+  const fs::path script = short_therapy(6);
+  tmux_->start(console(script.string() + " --sim"), 80, 24);
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN .*t 0:01)")) << tmux_->last();
+  tmux_->keys({"5"});  // the sessions screen, the therapy running on: its strip says so
+  ASSERT_TRUE(tmux_->wait_for(R"(THERAPY run )")) << tmux_->last();
+  tmux_->keys({"q"});
+  ASSERT_TRUE(tmux_->wait_for("Leave the console\\?")) << tmux_->last();
+  tmux_->keys({"e"});
+  ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();  // back on Live
+  EXPECT_EQ(tmux_->last().find("Leave the console?"), std::string::npos) << tmux_->last();
+  EXPECT_NE(tmux_->last().find("[EMERGENCY STOP]"), std::string::npos) << tmux_->last();
+
+  const std::vector<fs::path> folders = session_folders();
+  ASSERT_EQ(folders.size(), 1u);
+  const nlohmann::json json = report(folders[0]);
+  ASSERT_TRUE(json.is_object());
+  EXPECT_EQ(json.value("outcome", ""), "stopped");
+  EXPECT_TRUE(json["summary"].value("emergency_stop", false));
+  ASSERT_TRUE(json["end_reason"].is_object()) << json.dump(2);
+  EXPECT_EQ(json["end_reason"].value("kind", ""), "emergency_stop");
+  // The e-stop did not leave: the console is still there, and now q leaves without asking.
+  EXPECT_GT(tmux_->pane_pid(), 0);
+  tmux_->keys({"q"});
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (tmux_->pane_pid() > 0 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_LE(tmux_->pane_pid(), 0) << "q did not leave once nothing ran";
+}
+
 }  // namespace
 }  // namespace dorsa
