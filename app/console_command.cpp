@@ -7,6 +7,7 @@
 #include "app/command.hpp"
 #include "app/console/console_app.hpp"
 #include "app/exit_codes.hpp"
+#include "sessions/patient_registry.hpp"
 
 namespace dorsa::app {
 namespace {
@@ -39,10 +40,12 @@ Command add_console_command(CLI::App& parent, const Context& context) {
       "`dorsa master-sim`): the run screen drives it, as `dorsa run --device` does");
   cli->add_option("--baud", options->baud, "Baud rate of --device (default 115200, 8N1)")
       ->needs(device);
-  cli->add_option("--patient", options->patient, "Patient profile (TOML) chosen from the start");
+  cli->add_option("--patient", options->patient,
+                  "Patient chosen from the start: a registry id (`dorsa patient list`) or a "
+                  "profile file (TOML)");
   cli->add_option("--patients", options->patients_dir,
-                  "Folder of patient profiles to choose from (default: $DORSA_HOME/patients, "
-                  "else the examples)");
+                  "Folder of patient profiles to choose from (default: the patient registry's, "
+                  "$DORSA_HOME/patients or ~/.local/share/dorsa/patients, else the examples)");
   cli->add_option("--therapies", options->therapies_dir,
                   "Folder of therapy scripts to choose from (default: $DORSA_HOME/therapies, else "
                   "the examples)");
@@ -64,15 +67,20 @@ Command add_console_command(CLI::App& parent, const Context& context) {
       "recorded as stopped. Needs at least 80x24. docs/console.md.\nExit status: 0 left "
       "normally, 2 usage error or no terminal; after a signal during a therapy, the therapy's "
       "status (3 stopped, 4 safety stop, 5 fault, 6 link lost).");
-  return Command{cli, [options, &context] {
-                   if (options->patients_dir.empty())
-                     options->patients_dir = home_folder_or(
-                         "patients", std::string(DORSA_BUILTIN_EXAMPLES_DIR) + "/patients");
-                   if (options->therapies_dir.empty())
-                     options->therapies_dir =
-                         home_folder_or("therapies", DORSA_BUILTIN_EXAMPLES_DIR);
-                   return console::run_console(*options, context);
-                 }};
+  return Command{
+      cli, [options, &context] {
+        if (options->patients_dir.empty()) {
+          // The registry's folder (`dorsa patient add` writes there), else examples.
+          const std::filesystem::path registry = sessions::default_patients_root();
+          std::error_code ec;
+          options->patients_dir = !registry.empty() && std::filesystem::is_directory(registry, ec)
+                                      ? registry.string()
+                                      : std::string(DORSA_BUILTIN_EXAMPLES_DIR) + "/patients";
+        }
+        if (options->therapies_dir.empty())
+          options->therapies_dir = home_folder_or("therapies", DORSA_BUILTIN_EXAMPLES_DIR);
+        return console::run_console(*options, context);
+      }};
 }
 
 }  // namespace dorsa::app

@@ -18,10 +18,6 @@ std::optional<std::string> read_or_complain(const std::string& path, std::size_t
   return std::move(file.text);
 }
 
-namespace {
-
-/// `--patient P`: a path when P has a `/` or ends in `.toml`, else an id of the patient registry
-/// (sessions/patient_registry.hpp; archived patients are refused). Nullopt after a message.
 std::optional<std::string> patient_file(const std::string& given, std::ostream& err) {
   if (given.find('/') != std::string::npos || given.ends_with(".toml")) return given;
   const sessions::PatientRegistry registry{sessions::default_patients_root()};
@@ -38,8 +34,6 @@ std::optional<std::string> patient_file(const std::string& given, std::ostream& 
   }
   return patient.file.string();
 }
-
-}  // namespace
 
 Loaded<std::optional<PatientProfile>> load_patient(const std::string& given, std::ostream& err) {
   if (given.empty()) return {std::optional<PatientProfile>{}, kExitOk};

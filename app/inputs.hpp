@@ -28,7 +28,13 @@ struct Loaded {
   explicit operator bool() const { return value.has_value(); }
 };
 
-/// The profile at `path` (empty path: no profile, which is fine). Diagnostics go to err.
+/// `--patient P`: a path when P has a `/` or ends in `.toml`, else the file of the registry's
+/// patient of id P (sessions/patient_registry.hpp; archived patients are refused). Nullopt after
+/// one line on err saying why.
+std::optional<std::string> patient_file(const std::string& given, std::ostream& err);
+
+/// The profile `--patient` names (empty: no profile, which is fine), a path or a registry id as
+/// patient_file resolves it. Diagnostics go to err.
 Loaded<std::optional<PatientProfile>> load_patient(const std::string& path, std::ostream& err);
 
 /// A script checked into a plan, its text kept (sessions record it). Diagnostics go to err.

@@ -267,17 +267,22 @@ void Console::load_catalog() {
   const bool unicode = term_->glyphs().unicode;
   patients_ = load_patients(options_.patients_dir, unicode);
   if (!options_.patient.empty()) {
-    // A profile named on the command line is chosen, whether or not it is in the folder.
+    // A profile named on the command line (a path, or a registry id as `dorsa run --patient`
+    // resolves it) is chosen: its entry in the folder when it is there, else one of its own.
+    std::ostringstream problems;
+    const std::optional<std::string> file = patient_file(options_.patient, problems);
     std::error_code ec;
-    const fs::path given = fs::weakly_canonical(options_.patient, ec);
-    for (std::size_t i = 0; i < patients_.size(); ++i)
-      if (fs::weakly_canonical(patients_[i].path, ec) == given)
-        patient_choice_ = static_cast<int>(i) + 1;
+    if (file) {
+      const fs::path given = fs::weakly_canonical(*file, ec);
+      for (std::size_t i = 0; i < patients_.size(); ++i)
+        if (fs::weakly_canonical(patients_[i].path, ec) == given)
+          patient_choice_ = static_cast<int>(i) + 1;
+    }
     if (patient_choice_ == 0) {
       PatientEntry entry;
-      entry.path = options_.patient;
-      std::ostringstream problems;
-      if (const Loaded<std::optional<PatientProfile>> p = load_patient(options_.patient, problems);
+      entry.path = file.value_or(options_.patient);
+      if (const Loaded<std::optional<PatientProfile>> p =
+              file ? load_patient(*file, problems) : Loaded<std::optional<PatientProfile>>{};
           p && *p.value) {
         entry.profile = **p.value;
         entry.limits = patient_limits(*entry.profile, unicode);

@@ -611,5 +611,69 @@ TEST_F(Console, EInsideTheQuitDialogOnAnotherScreenStopsAtOnceAndStaysOpen) {
   EXPECT_LE(tmux_->pane_pid(), 0) << "q did not leave once nothing ran";
 }
 
+TEST_F(Console, APatientGivenByRegistryIdIsSelectedInTheListNotAddedToIt) {
+  // A registry of two patients ($DORSA_HOME/patients, as `dorsa patient add` makes it).
+  const fs::path home = dir_ / "home";
+  fs::create_directories(home / "patients");
+  for (const char* id : {"p-0001", "p-0002"}) {
+    const fs::path file = home / "patients" / (std::string(id) + ".toml");
+    fs::copy_file(
+        fs::path(DORSA_SOURCE_DIR) / "examples" / "patients" / (std::string(id) + ".toml"), file);
+    fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write);
+  }
+  const fs::path script = short_therapy(2);
+  tmux_->start(console(script.string() + " --sim --patient p-0002",
+                       "LANG=C.UTF-8 DORSA_HOME=" + home.string()),
+               80, 24);
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  EXPECT_NE(tmux_->last().find("(p-0002)"), std::string::npos) << tmux_->last();
+  tmux_->keys({"1"});
+  ASSERT_TRUE(tmux_->wait_for("Patient profiles in ")) << tmux_->last();
+  const std::string screen = tmux_->last();
+  // The list: no profile, p-0001, p-0002, each once; p-0002 chosen.
+  int rows = 0, chosen = 0;
+  std::istringstream in(screen);
+  for (std::string line; std::getline(in, line);) {
+    if (std::regex_search(line, std::regex(R"(^ +(> )?p-0002 )"))) ++rows;
+    if (std::regex_search(line, std::regex(R"(^ +> p-0002 )"))) ++chosen;
+  }
+  EXPECT_EQ(rows, 1) << screen;
+  EXPECT_EQ(chosen, 1) << screen;
+  EXPECT_EQ(screen.find("has errors"), std::string::npos) << screen;
+  // Its profile, read from the registry's file.
+  EXPECT_NE(screen.find("12 weeks after L4-L5 microdiscectomy (p-0002)"), std::string::npos)
+      << screen;
+
+  // The session it runs is the patient's.
+  tmux_->keys({"3"});
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for(R"(● RUN )")) << tmux_->last();
+  tmux_->keys({"e"});
+  ASSERT_TRUE(tmux_->wait_for(R"(session stopped: )")) << tmux_->last();
+  const std::vector<fs::path> folders = session_folders();
+  ASSERT_EQ(folders.size(), 1u);
+  EXPECT_EQ(folders[0].parent_path().filename(), "p-0002");
+  tmux_->keys({"q"});
+}
+
+TEST_F(Console, AnUnknownRegistryIdIsShownWithWhyAndCannotBeRun) {
+  const fs::path home = dir_ / "home";
+  fs::create_directories(home / "patients");
+  const fs::path script = short_therapy(2);
+  tmux_->start(console(script.string() + " --sim --patient p-0009",
+                       "LANG=C.UTF-8 DORSA_HOME=" + home.string()),
+               80, 24);
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"1"});
+  ASSERT_TRUE(tmux_->wait_for("no patient 'p-0009'")) << tmux_->last();
+  tmux_->keys({"3"});
+  ASSERT_TRUE(tmux_->wait_for("Enter starts the therapy")) << tmux_->last();
+  tmux_->keys({"Enter"});
+  ASSERT_TRUE(tmux_->wait_for("the chosen patient's profile has errors")) << tmux_->last();
+  EXPECT_TRUE(session_folders().empty());
+  tmux_->keys({"q"});
+}
+
 }  // namespace
 }  // namespace dorsa
