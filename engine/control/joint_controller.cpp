@@ -15,7 +15,9 @@ JointController::JointController(const JointControlSettings& settings, const DcM
       per_no_load_speed_(1.0 / (motor.no_load_speed_rad_s() * kDegPerRad)),
       torque_per_duty_N_m_(motor.torque_per_duty_N_m()),
       back_emf_damping_N_m_s_(motor.back_emf_damping_N_m_s()),
-      differentiator_(SuperTwistingGains{}, settings.differentiator_scheme, sample_s),
+      // The gains for g_i = 1; step() scales L by the joint's g_i of the tick (eq. 16).
+      differentiator_(SuperTwistingGains::levant(settings.lipschitz_duty),
+                      settings.differentiator_scheme, sample_s),
       difference_(settings.derivative_cutoff_Hz, sample_s),
       kalman_(sensor, settings.kalman, sample_s) {}
 

@@ -14,10 +14,10 @@ enum class Discretization : std::uint8_t {
   implicit_euler,  ///< backward Euler (Mojallizadeh et al. 2021): no numerical chattering
 };
 
-/// Differentiator gains.
+/// Differentiator gains: no defaults, they follow from the signal's Lipschitz bound (levant()).
 struct SuperTwistingGains {
-  double l_a = 1.5;  ///< |Δ|^½ gain
-  double l_b = 1.1;  ///< sign gain
+  double l_a;  ///< |Δ|^½ gain
+  double l_b;  ///< sign gain
 
   /// Levant's gains for a Lipschitz bound L of the derivative (|signal'' − feed| ≤ L):
   /// l_a = 1.5 √L, l_b = 1.1 L (ERRATA, eq. 16).

@@ -7,23 +7,13 @@
 
 namespace dorsa::engine {
 
-TwistingController::TwistingController(TwistingGains gains, Discretization scheme, double sample_s)
-    : gains_(gains), scheme_(scheme), sample_s_(sample_s) {}
-
-double TwistingController::control(double error, double error_rate, TwistingGains gains) const {
-  return scheme_ == Discretization::explicit_euler
-             ? explicit_twisting(error, error_rate, gains)
-             : implicit_twisting(error, error_rate, gains, sample_s_);
-}
-
 double explicit_twisting(double error, double error_rate, TwistingGains gains) {
   return -gains.r1 * sign(error) - gains.r2 * sign(error_rate);
 }
 
-double implicit_twisting(double error, double error_rate, TwistingGains gains, double sample_s,
-                         ImplicitPrediction prediction) {
+double implicit_twisting(double error, double error_rate, TwistingGains gains, double sample_s) {
   const double T = sample_s;
-  // The predicted error e + T ė + κ T² u and rate ė + T u increase with u and vanish at u_a and
+  // The predicted error e + T ė + T² u/2 and rate ė + T u increase with u and vanish at u_a and
   // u_b, so that the inclusion reads 0 ∈ G(u) = u + r1 Sgn(u − u_a) + r2 Sgn(u − u_b): G is the
   // identity plus two upward steps, strictly increasing, and crosses 0 exactly once. Visit the
   // sign cases in increasing order of u — (−,−), one sign zero at the lower break, (+,−) or
@@ -32,8 +22,7 @@ double implicit_twisting(double error, double error_rate, TwistingGains gains, d
   // break (a sliding case: one predicted quantity is exactly 0, its Sgn takes the value that
   // balances). Ordering by G's monotonicity instead of testing each case on its own means
   // rounding can never leave every case rejected.
-  const double kappa = prediction == ImplicitPrediction::zero_order_hold ? 0.5 : 1.0;
-  const double u_a = -(error + T * error_rate) / (kappa * T * T);
+  const double u_a = -(error + T * error_rate) / (0.5 * T * T);
   const double u_b = -error_rate / T;
   const double r1 = gains.r1;
   const double r2 = gains.r2;

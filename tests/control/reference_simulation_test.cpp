@@ -44,7 +44,11 @@ struct Figures {
 Figures simulate(const Scheme& scheme, bool sensor, std::uint32_t seed) {
   constexpr double T = 0.01;
   const SigmoidMove reference{0.0, 45.0, SegmentPhase(6.0, 2.0)};
-  const TwistingController law({70.0, 35.0}, scheme.law, T);
+  constexpr TwistingGains gains{70.0, 35.0};
+  const auto law = [&](double e, double rate) {
+    return scheme.law == Discretization::explicit_euler ? explicit_twisting(e, rate, gains)
+                                                        : implicit_twisting(e, rate, gains, T);
+  };
   const SuperTwistingDifferentiator differentiator(SuperTwistingGains::levant(scheme.lipschitz),
                                                    scheme.differentiator, T);
   std::mt19937 rng(seed);
@@ -68,7 +72,7 @@ Figures simulate(const Scheme& scheme, bool sensor, std::uint32_t seed) {
     else
       differentiator.step(estimate, error, scheme.known_input ? feed : 0.0);
     const double e = scheme.law_on_estimate ? estimate.estimate : error;
-    const double u = r.acceleration + law.control(e, estimate.derivative);
+    const double u = r.acceleration + law(e, estimate.derivative);
     feed = u - r.acceleration;  // the known input: u − h (ERRATA)
     if (t >= 2.0) {
       f.max_error_deg = std::max(f.max_error_deg, std::abs(x - r.position));

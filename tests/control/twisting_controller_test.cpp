@@ -25,13 +25,6 @@ TEST(ExplicitTwisting, IsMinusR1SignEMinusR2SignRate) {
   EXPECT_EQ(explicit_twisting(3.0, 0.0, kGains), -70.0);
 }
 
-TEST(TwistingController, DispatchesOnTheScheme) {
-  const TwistingController ex(kGains, Discretization::explicit_euler, 0.01);
-  const TwistingController im(kGains, Discretization::implicit_euler, 0.01);
-  EXPECT_EQ(ex.control(1.0, 1.0), explicit_twisting(1.0, 1.0, kGains));
-  EXPECT_EQ(im.control(1.0, 1.0), implicit_twisting(1.0, 1.0, kGains, 0.01));
-}
-
 /// The multivalued right side, for checking: with a = e + T v + T² u/2 and b = v + T u,
 /// is 0 ∈ u + r1 Sgn(a) + r2 Sgn(b)? A predicted quantity within `tol` of 0 counts as 0.
 bool satisfies_inclusion(double e, double v, double u, TwistingGains g, double T) {
@@ -80,7 +73,7 @@ rc::Gen<double> state_value() {
 
 struct Case {
   double e, v, T;
-  TwistingGains g;
+  TwistingGains g{};
 };
 
 rc::Gen<Case> cases() {
@@ -165,7 +158,7 @@ TEST(ImplicitTwisting, VanishesContinuouslyAtTheOrigin) {
 // On the exact double integrator (zero-order hold), from e = 1: the explicit law chatters at
 // full gain forever; the implicit law of the ERRATA's form brings the error to exactly 0 and
 // then holds it there, its command reduced to a two-cycle that only alternates a residual
-// velocity (e = 0, ė = ±v, u = ∓2v/T); with the backward-Euler prediction it reaches the origin.
+// velocity (e = 0, ė = ±v, u = ∓2v/T).
 TEST(ImplicitTwisting, OnANoiseFreeDoubleIntegrator) {
   const double T = 0.01;
   struct Late {
@@ -184,34 +177,10 @@ TEST(ImplicitTwisting, OnANoiseFreeDoubleIntegrator) {
   };
   const Late ex = run([&](double e, double v) { return explicit_twisting(e, v, kGains); });
   const Late zoh = run([&](double e, double v) { return implicit_twisting(e, v, kGains, T); });
-  const Late euler = run([&](double e, double v) {
-    return implicit_twisting(e, v, kGains, T, ImplicitPrediction::backward_euler);
-  });
   EXPECT_GE(ex.u, kGains.r1 - kGains.r2);
   EXPECT_GT(ex.e, 1e-5);
   EXPECT_EQ(zoh.e, 0.0);
   EXPECT_LT(zoh.u, ex.u);
-  EXPECT_LT(euler.e, 1e-100);
-  EXPECT_LT(euler.u, 1e-100);
-}
-
-RC_GTEST_PROP(ImplicitTwisting, BackwardEulerPredictionSolvesItsInclusion, ()) {
-  // The same case analysis with κ = 1: 0 ∈ u + r1 Sgn(e + T ė + T² u) + r2 Sgn(ė + T u).
-  const Case c = *cases();
-  const double u = implicit_twisting(c.e, c.v, c.g, c.T, ImplicitPrediction::backward_euler);
-  // e + T ė + T² u = (e + T ė/2... ) : check with the κ = 1 prediction, i.e. as the ZOH check
-  // with e' = e and the T² u term doubled: a = e + T v + T² u.
-  const double a = c.e + c.T * c.v + c.T * c.T * u;
-  const double b = c.v + c.T * u;
-  const double tol_a = 1e-12 * (std::abs(c.e) + std::abs(c.T * c.v) + std::abs(c.T * c.T * u));
-  const double tol_b = 1e-12 * (std::abs(c.v) + std::abs(c.T * u));
-  const double tol_u = 1e-9 * (std::abs(u) + c.g.r1 + c.g.r2);
-  const bool a_free = std::abs(a) <= tol_a, b_free = std::abs(b) <= tol_b;
-  const double sa = a > 0 ? 1.0 : -1.0, sb = b > 0 ? 1.0 : -1.0;
-  if (!a_free && !b_free) RC_ASSERT(std::abs(u + c.g.r1 * sa + c.g.r2 * sb) <= tol_u);
-  if (a_free && !b_free) RC_ASSERT(std::abs(u + c.g.r2 * sb) <= c.g.r1 + tol_u);
-  if (!a_free && b_free) RC_ASSERT(std::abs(u + c.g.r1 * sa) <= c.g.r2 + tol_u);
-  if (a_free && b_free) RC_ASSERT(std::abs(u) <= c.g.r1 + c.g.r2 + tol_u);
 }
 
 }  // namespace
