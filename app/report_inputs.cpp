@@ -12,13 +12,9 @@ namespace dorsa::app {
 namespace fs = std::filesystem;
 
 ReplayedPlan replay_plan(const sessions::Session& session) {
-  const nlohmann::json& script = session.manifest().value("script", nlohmann::json::object());
-  if (!script.is_object() || !script.contains("text") || !script["text"].is_string())
-    return {std::nullopt, "the session kept no script text"};
-  const std::string text = script["text"].get<std::string>();
-  const std::string path = script.contains("path") && script["path"].is_string()
-                               ? script["path"].get<std::string>()
-                               : "";
+  const std::string& text = session.manifest().script_text;
+  const std::string& path = session.manifest().script_path;
+  if (text.empty()) return {std::nullopt, "the session kept no script text"};
   Result<Plan> plan = dsl::check_script(text, path);
   if (!plan.ok()) {
     std::string first = "it has errors";
@@ -47,10 +43,8 @@ sessions::PatientDisplay patient_display(const std::string& id) {
 }
 
 sessions::PatientDisplay patient_display(const sessions::Session& session) {
-  const nlohmann::json& p = session.manifest().value("patient", nlohmann::json::object());
-  return patient_display(p.is_object() && p.contains("id") && p["id"].is_string()
-                             ? p["id"].get<std::string>()
-                             : std::string{"anonymous"});
+  const std::string& id = session.manifest().patient_id;
+  return patient_display(id.empty() ? std::string{"anonymous"} : id);
 }
 
 namespace {

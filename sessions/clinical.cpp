@@ -426,9 +426,9 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
     }
   }
 
-  const json& summary = session.manifest().value("summary", json::object());
-  if (summary.is_object() && summary.contains("identified_stiffness"))
-    out.identified_stiffness = summary["identified_stiffness"];
+  const json& summary = session.manifest().summary;
+  if (const auto it = summary.find(key::identified_stiffness); it != summary.end())
+    out.identified_stiffness = *it;
   return out;
 }
 

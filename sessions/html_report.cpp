@@ -35,11 +35,6 @@ std::string gp_string(std::string_view text) {
   return out + "\"";
 }
 
-std::string string_of(const json& j, const char* key, std::string fallback = "") {
-  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>()
-                                                                : fallback;
-}
-
 /// Gnuplot scripts and their data, run as one gnuplot process that writes one SVG per figure.
 class Plotter {
  public:
@@ -193,9 +188,9 @@ std::string patient_words(const PatientDisplay& p) {
   return out;
 }
 
-std::string plant_words(const json& m) {
-  const std::string kind = string_of(m["plant"], "kind", "?");
-  const std::string model = string_of(m["plant"], "model");
+std::string plant_words(const Manifest& m) {
+  const std::string& kind = m.plant_kind;
+  const std::string& model = m.plant_model;
   if (kind == "sim")
     return fmt::format("Simulator (MuJoCo model of the orthosis), body: {}", html_escape(model));
   if (kind == "device") return fmt::format("Orthosis {}", html_escape(model));
@@ -263,7 +258,7 @@ std::string html_escape(std::string_view text) {
 Status session_html(const Session& session, const Metrics& x, const ClinicalSummary& c,
                     const PatientDisplay& patient, const RenderOptions& options,
                     std::string& html) {
-  const json& m = session.manifest();
+  const Manifest& m = session.manifest();
   const json report = report_json(session, x);
   const PlotSeries& s = c.series;
   const double span_s = s.t_s.empty() ? 0.0 : s.t_s.back() - s.t_s.front();
@@ -385,21 +380,18 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
   std::string b;
   const auto add = [&b](const std::string& text) { b += text; };
   add("<header>\n<h1>Therapy session report</h1>\n");
-  add(fmt::format("<p class=\"sub\">{} &middot; {}</p>\n",
-                  html_escape(m["therapy"].get<std::string>()),
-                  html_escape(m["start_utc"].get<std::string>())));
+  add(fmt::format("<p class=\"sub\">{} &middot; {}</p>\n", html_escape(m.therapy),
+                  html_escape(m.start_utc)));
   add("<dl class=\"facts\">\n");
   add(fmt::format("<dt>Patient</dt><dd data-key=\"patient\">{}</dd>\n", patient_words(patient)));
   add(fmt::format("<dt>Outcome</dt><dd>{}</dd>\n",
-                  outcome_badge(m["outcome"].get<std::string>(), session.writer_alive())));
-  add(fmt::format("<dt>Therapy</dt><dd data-key=\"therapy\">{}</dd>\n",
-                  html_escape(m["therapy"].get<std::string>())));
+                  outcome_badge(std::string{outcome_name(m.outcome)}, session.writer_alive())));
+  add(fmt::format("<dt>Therapy</dt><dd data-key=\"therapy\">{}</dd>\n", html_escape(m.therapy)));
   add(fmt::format("<dt>Duration</dt><dd data-key=\"duration\">{}</dd>\n",
                   x.duration_s >= 120 ? fmt::format("{:.1f} min", x.duration_s / 60.0)
                                       : fmt::format("{:.1f} s", x.duration_s)));
   add(fmt::format("<dt>Date (UTC)</dt><dd data-key=\"start\">{} &ndash; {}</dd>\n",
-                  html_escape(m["start_utc"].get<std::string>()),
-                  html_escape(string_of(m, "end_utc", "-"))));
+                  html_escape(m.start_utc), html_escape(m.end_utc.value_or("-"))));
   add(fmt::format("<dt>Run on</dt><dd data-key=\"plant\">{}</dd>\n", plant_words(m)));
   add("</dl>\n");
   if (!report["end_reason"].is_null())
@@ -408,14 +400,11 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
         html_escape(report["end_reason"]["kind"].get<std::string>()),
         report["end_reason"]["t_s"].is_number() ? report["end_reason"]["t_s"].get<double>() : 0.0,
         html_escape(report["end_reason"]["message"].get<std::string>())));
-  if (m.contains("interrupted"))
-    add(fmt::format(
-        "<p class=\"over\">This session was cut off: dorsa ended without closing it. "
-        "What was recorded until {} s is shown.</p>\n",
-        fixed(m["interrupted"].contains("last_t_s") && m["interrupted"]["last_t_s"].is_number()
-                  ? std::optional<double>{m["interrupted"]["last_t_s"].get<double>()}
-                  : std::nullopt,
-              1)));
+  if (m.interrupted)
+    add(
+        fmt::format("<p class=\"over\">This session was cut off: dorsa ended without closing it. "
+                    "What was recorded until {} s is shown.</p>\n",
+                    fixed(m.interrupted->last_t_s, 1)));
   add("</header>\n");
 
   // Range of motion.
@@ -534,10 +523,8 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
   add(
       fmt::format("<p>Settled window: t &ge; {:g} s in mode run ({} of {} samples). Controller "
                   "<code>{}</code>, seed {}, script sha256 <code>{:.16}</code>.</p>\n",
-                  x.options.settle_s, x.settled_samples, x.samples,
-                  html_escape(string_of(m["controller"], "name", "-")),
-                  m.contains("seed") ? m["seed"].dump() : "-",
-                  html_escape(string_of(m["script"], "sha256", "-"))));
+                  x.options.settle_s, x.settled_samples, x.samples, html_escape(m.controller),
+                  m.seed ? std::to_string(*m.seed) : "-", html_escape(m.script_sha256)));
   add("<table id=\"tracking\"><tr><th>Figure</th><th class=\"num\">Value</th></tr>\n");
   add(fmt::format(
       "<tr><td>RMS error (joints)</td><td class=\"num\" data-key=\"rms\">{} &deg;</td></tr>\n",
@@ -578,7 +565,7 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
       html_escape(options.software_version), html_escape(session.folder().filename().string()),
       x.samples, report["dropped_records"].get<std::uint64_t>()));
   html = page(fmt::format("{} — {} — {}", patient.name.empty() ? patient.id : patient.name,
-                          m["therapy"].get<std::string>(), m["start_utc"].get<std::string>()),
+                          m.therapy, m.start_utc),
               b);
   return Status::success();
 }

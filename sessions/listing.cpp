@@ -24,12 +24,6 @@ std::string start_from_name(const std::string& name) {
                      name.substr(9, 2), name.substr(11, 2), name.substr(13, 2));
 }
 
-std::optional<double> number(const json& j, std::string_view name) {
-  const std::string key{name};
-  if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
-  return std::nullopt;
-}
-
 ListedSession describe(const fs::path& folder, const std::string& relative) {
   ListedSession entry;
   entry.folder = folder;
@@ -41,16 +35,16 @@ ListedSession describe(const fs::path& folder, const std::string& relative) {
     entry.problem = s.error;
     return entry;
   }
-  const json& m = session.manifest();
-  entry.patient = m["patient"]["id"].get<std::string>();
-  entry.start_utc = m["start_utc"].get<std::string>();
-  entry.therapy = m["therapy"].get<std::string>();
-  entry.script = m["script"].value("path", std::string{});
-  entry.outcome = m["outcome"].get<std::string>();
+  const Manifest& m = session.manifest();
+  entry.patient = m.patient_id;
+  entry.start_utc = m.start_utc;
+  entry.therapy = m.therapy;
+  entry.script = m.script_path;
+  entry.outcome = outcome_name(m.outcome);
   entry.writer_alive = session.writer_alive();
-  if (!session.writer_alive() && m.contains("metrics") && m["metrics"].is_object()) {
-    entry.duration_s = number(m["metrics"], key::duration_s);
-    entry.max_abs_error_deg = number(m["metrics"], key::max_abs_error_deg);
+  if (!session.writer_alive() && m.metrics.is_object()) {
+    entry.duration_s = figure(m.metrics, key::duration_s);
+    entry.max_abs_error_deg = figure(m.metrics, key::max_abs_error_deg);
   } else {
     // Still being written (or an older manifest without figures): compute them now.
     const Metrics metrics = compute_metrics(session.telemetry());

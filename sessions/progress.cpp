@@ -14,16 +14,6 @@ namespace dorsa::sessions {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
-
-std::optional<double> number(const json& j, const char* key) {
-  return j.is_object() && j.contains(key) && j[key].is_number()
-             ? std::optional<double>{j[key].get<double>()}
-             : std::nullopt;
-}
-
-}  // namespace
-
 ProgressEntry progress_entry(const fs::path& folder, const std::string& relative) {
   ProgressEntry e;
   e.session = relative;
@@ -33,15 +23,14 @@ ProgressEntry progress_entry(const fs::path& folder, const std::string& relative
     e.problem = s.error;
     return e;
   }
-  const json& m = session.manifest();
-  e.start_utc = m.value("start_utc", e.start_utc);
-  e.therapy = m.value("therapy", std::string{});
-  e.outcome = session.writer_alive() ? "recording" : m.value("outcome", std::string{"?"});
-  const json& metrics = m.value("metrics", json::object());
-  e.duration_s = number(metrics, "duration_s");
-  e.rms_error_deg = number(metrics, "rms_error_deg");
-  e.max_abs_error_deg = number(metrics, "max_abs_error_deg");
-  e.range = parse_range_json(m.value(key::clinical, json(nullptr)));
+  const Manifest& m = session.manifest();
+  e.start_utc = m.start_utc;
+  e.therapy = m.therapy;
+  e.outcome = session.writer_alive() ? "recording" : std::string{outcome_name(m.outcome)};
+  e.duration_s = figure(m.metrics, key::duration_s);
+  e.rms_error_deg = figure(m.metrics, key::rms_error_deg);
+  e.max_abs_error_deg = figure(m.metrics, key::max_abs_error_deg);
+  e.range = parse_range_json(m.clinical);
   if (!e.range) {
     // Recorded before the manifest kept these figures: read them from the telemetry once.
     RangeAccumulator range{session.telemetry().schema()};
@@ -58,9 +47,8 @@ ProgressEntry progress_entry(const fs::path& folder, const std::string& relative
       if (identifies_stiffness(kind) && ev.contains("details"))
         e.identified_stiffness = ev["details"];
     }
-  const json& summary = m.value("summary", json::object());
-  if (summary.is_object() && summary.contains("identified_stiffness"))
-    e.identified_stiffness = summary["identified_stiffness"];
+  if (const auto it = m.summary.find(key::identified_stiffness); it != m.summary.end())
+    e.identified_stiffness = *it;
   return e;
 }
 

@@ -17,8 +17,8 @@
 #include <unistd.h>
 
 #include "dsl/plan/event_kind.hpp"
-#include "sessions/report_keys.hpp"
 #include "sessions/clinical.hpp"
+#include "sessions/report_keys.hpp"
 #include "sessions/session_paths.hpp"
 #include "sessions/telemetry_file.hpp"
 
@@ -80,7 +80,7 @@ struct SessionRecorder::Impl {
 
   fs::path folder;
   FileDescriptor lock_fd, telemetry_fd, events_fd;
-  json manifest;
+  Manifest manifest;
 
   // Recorder thread only.
   MetricsAccumulator metrics;
@@ -183,15 +183,17 @@ Status SessionRecorder::create(const fs::path& root, const SessionInfo& info,
     return s;
 
   const bool zstd = options.compression == TelemetryCompression::zstd;
-  json telemetry{{"file", kTelemetryFile},
-                 {"format", "dorsa-telemetry"},
-                 {"format_version", zstd ? kTelemetryFormatVersion : kTelemetryFormatVersionPlain},
-                 {"columns", recorder->schema_.size()},
-                 {"record_bytes", recorder->schema_.record_bytes()},
-                 {"frame_bytes", frame_bytes(recorder->schema_)}};
-  telemetry["compression"] = zstd ? "zstd" : "none";
-  impl->manifest = initial_manifest(info, patient, start, telemetry);
-  if (Status s = write_file_atomic(impl->folder / kManifestFile, impl->manifest.dump(2) + "\n");
+  ManifestTelemetry telemetry;
+  telemetry.file = kTelemetryFile;
+  telemetry.format = "dorsa-telemetry";
+  telemetry.format_version = zstd ? kTelemetryFormatVersion : kTelemetryFormatVersionPlain;
+  telemetry.columns = recorder->schema_.size();
+  telemetry.record_bytes = recorder->schema_.record_bytes();
+  telemetry.frame_bytes = frame_bytes(recorder->schema_);
+  telemetry.compression = zstd ? "zstd" : "none";
+  impl->manifest = initial_manifest(info, patient, start, std::move(telemetry));
+  if (Status s =
+          write_file_atomic(impl->folder / kManifestFile, to_json(impl->manifest).dump(2) + "\n");
       !s.ok())
     return s;
 
@@ -442,16 +444,16 @@ Status SessionRecorder::finish(const SessionEnd& end) {
   counts.dropped_events = impl.dropped_events.load();
   finish_manifest(impl.manifest, end.outcome, std::chrono::system_clock::now(), counts,
                   end.summary);
-  impl.manifest["metrics"] = compact_metrics_json(impl.metrics.result());
-  impl.manifest[key::clinical] = range_json(impl.range.result());
-  impl.manifest["telemetry"]["frames_bytes"] = impl.raw_bytes;
-  impl.manifest["telemetry"]["stored_bytes"] = impl.stored_bytes;
-  if (!impl.io_error.empty()) impl.manifest["io_error"] = impl.io_error;
+  impl.manifest.metrics = compact_metrics_json(impl.metrics.result());
+  impl.manifest.clinical = range_json(impl.range.result());
+  impl.manifest.telemetry.frames_bytes = impl.raw_bytes;
+  impl.manifest.telemetry.stored_bytes = impl.stored_bytes;
+  if (!impl.io_error.empty()) impl.manifest.io_error = impl.io_error;
 
   Status status = impl.io_error.empty() ? Status::success() : Status::failure(impl.io_error);
-  const Status written =
-      write_file_atomic(impl.folder / kManifestFile,
-                        impl.manifest.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+  const Status written = write_file_atomic(
+      impl.folder / kManifestFile,
+      to_json(impl.manifest).dump(2, ' ', false, json::error_handler_t::replace) + "\n");
   if (status.ok() && !written.ok()) status = written;
   impl.lock_fd.close();  // releases the flock: the session is closed
   impl.finished = status;

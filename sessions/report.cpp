@@ -14,11 +14,6 @@ using nlohmann::json;
 
 namespace {
 
-std::uint64_t count(const json& manifest, const char* key) {
-  const json& counts = manifest["counts"];
-  return counts.contains(key) && counts[key].is_number() ? counts[key].get<std::uint64_t>() : 0;
-}
-
 std::string string_or(const json& j, const char* key, std::string fallback = "-") {
   return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>()
                                                                 : fallback;
@@ -69,29 +64,29 @@ constexpr std::string_view kEq31Note =
 }  // namespace
 
 json report_json(const Session& session, const Metrics& metrics) {
-  const json& m = session.manifest();
+  const Manifest& m = session.manifest();
   json report{
       {key::schema_version, kReportSchemaVersion},
       {key::session, session.folder().string()},
-      {key::patient, string_or(m["patient"], "id")},
-      {key::therapy, m["therapy"]},
-      {key::script, string_or(m["script"], "path")},
-      {key::script_sha256, string_or(m["script"], "sha256")},
-      {key::plant, m["plant"]},
-      {key::controller, string_or(m["controller"], "name")},
-      {key::seed, m.value("seed", json(nullptr))},
-      {key::start_utc, m["start_utc"]},
-      {key::end_utc, m.value("end_utc", json(nullptr))},
-      {key::outcome, m["outcome"]},
+      {key::patient, m.patient_id},
+      {key::therapy, m.therapy},
+      {key::script, m.script_path},
+      {key::script_sha256, m.script_sha256},
+      {key::plant, {{"kind", m.plant_kind}, {"model", m.plant_model}}},
+      {key::controller, m.controller},
+      {key::seed, m.seed ? json(*m.seed) : json(nullptr)},
+      {key::start_utc, m.start_utc},
+      {key::end_utc, m.end_utc ? json(*m.end_utc) : json(nullptr)},
+      {key::outcome, outcome_name(m.outcome)},
       {key::writer_alive, session.writer_alive()},
-      {key::ticks, count(m, "ticks")},
-      {key::overruns, count(m, "overruns")},
-      {key::dropped_records, count(m, "dropped_records")},
-      {key::dropped_events, count(m, "dropped_events")},
-      {key::summary, m.value("summary", json::object())},
+      {key::ticks, m.counts.ticks},
+      {key::overruns, m.counts.overruns},
+      {key::dropped_records, m.counts.dropped_records},
+      {key::dropped_events, m.counts.dropped_events},
+      {key::summary, m.summary},
       {key::notes, json::array({kEq31Note})},
   };
-  if (m.contains("interrupted")) report[key::interrupted] = m["interrupted"];
+  if (m.interrupted) report[key::interrupted] = to_json(*m.interrupted);
   EventSummary events = summarize_events(session);
   report[key::event_counts] = std::move(events.counts);
   report[key::end_reason] = std::move(events.end_reason);
@@ -100,26 +95,25 @@ json report_json(const Session& session, const Metrics& metrics) {
 }
 
 std::string report_text(const Session& session, const Metrics& x) {
-  const json& m = session.manifest();
+  const Manifest& m = session.manifest();
   std::string out;
   const auto line = [&out](std::string text) { out += text + "\n"; };
+  const auto or_dash = [](const std::string& s) { return s.empty() ? std::string{"-"} : s; };
 
   line(fmt::format("Session   {}", session.folder().string()));
-  line(fmt::format("Therapy   {} ({}, sha256 {:.12})", m["therapy"].get<std::string>(),
-                   string_or(m["script"], "path"), string_or(m["script"], "sha256")));
-  line(fmt::format("Patient   {}", string_or(m["patient"], "id")));
-  line(fmt::format("Plant     {} {}   controller {}   seed {}", string_or(m["plant"], "kind"),
-                   string_or(m["plant"], "model"), string_or(m["controller"], "name"),
-                   m.contains("seed") && m["seed"].is_number() ? m["seed"].dump() : "-"));
-  line(fmt::format("Start     {}   end {}{}", m["start_utc"].get<std::string>(),
-                   string_or(m, "end_utc"),
-                   m.value("end_utc_estimated", false) ? " (estimated: last write)" : ""));
-  std::string outcome = m["outcome"].get<std::string>();
+  line(fmt::format("Therapy   {} ({}, sha256 {:.12})", m.therapy, or_dash(m.script_path),
+                   or_dash(m.script_sha256)));
+  line(fmt::format("Patient   {}", or_dash(m.patient_id)));
+  line(fmt::format("Plant     {} {}   controller {}   seed {}", or_dash(m.plant_kind),
+                   or_dash(m.plant_model), or_dash(m.controller),
+                   m.seed ? std::to_string(*m.seed) : "-"));
+  line(fmt::format("Start     {}   end {}{}", m.start_utc, m.end_utc.value_or("-"),
+                   m.end_utc_estimated ? " (estimated: last write)" : ""));
+  std::string outcome{outcome_name(m.outcome)};
   if (session.writer_alive()) outcome += " (still being recorded)";
-  if (m.contains("interrupted"))
-    outcome +=
-        fmt::format(" (found {}, {} ticks recovered)", string_or(m["interrupted"], "found_utc"),
-                    m["interrupted"].value("ticks_recovered", 0));
+  if (m.interrupted)
+    outcome += fmt::format(" (found {}, {} ticks recovered)", m.interrupted->found_utc,
+                           m.interrupted->ticks_recovered);
   line(fmt::format("Outcome   {}", outcome));
   if (const EventSummary events = summarize_events(session); !events.end_reason.is_null())
     line(fmt::format(
@@ -127,7 +121,7 @@ std::string report_text(const Session& session, const Metrics& x) {
         events.end_reason["t_s"].is_number() ? events.end_reason["t_s"].get<double>() : 0.0,
         events.end_reason["message"].get<std::string>()));
   line(fmt::format("Recorded  {:.2f} s, {} samples, {} overruns, {} dropped records", x.duration_s,
-                   x.samples, count(m, "overruns"), count(m, "dropped_records")));
+                   x.samples, m.counts.overruns, m.counts.dropped_records));
   line("");
   line(fmt::format("Tracking, settled window (t >= {:g} s in mode run, {} samples)",
                    x.options.settle_s, x.settled_samples));

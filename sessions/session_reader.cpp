@@ -20,7 +20,7 @@ namespace dorsa::sessions {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-Status read_manifest(const fs::path& folder, json& out) {
+Status read_manifest(const fs::path& folder, Manifest& out) {
   const fs::path path = folder / kManifestFile;
   std::error_code ec;
   if (!fs::exists(path, ec))
@@ -32,14 +32,13 @@ Status read_manifest(const fs::path& folder, json& out) {
   json manifest = json::parse(text, nullptr, false);
   if (manifest.is_discarded())
     return Status::failure(fmt::format("{}: damaged manifest: not valid JSON", path.string()));
-  if (auto problem = validate_manifest(manifest))
+  if (auto problem = parse_manifest(manifest, out))
     return Status::failure(fmt::format("{}: damaged manifest: {}", path.string(), *problem));
-  out = std::move(manifest);
   return Status::success();
 }
 
 Outcome Session::outcome() const {
-  return parse_outcome(manifest_["outcome"].get<std::string>()).value_or(Outcome::failed);
+  return manifest_.outcome;
 }
 
 Status Session::open(const fs::path& folder, Session& out, OpenOptions options) {
@@ -63,7 +62,7 @@ Status Session::open(const fs::path& folder, Session& out, OpenOptions options) 
       return Status::failure(errno_message("cannot lock", folder / kLockFile, errno));
     }
   }
-  const fs::path telemetry = folder / session.manifest_["telemetry"]["file"].get<std::string>();
+  const fs::path telemetry = folder / session.manifest_.telemetry.file;
   if (!fs::exists(telemetry, ec))
     return Status::failure(fmt::format("{}: damaged session: its telemetry {} is missing",
                                        folder.string(), telemetry.filename().string()));
@@ -95,7 +94,7 @@ Status Session::mark_interrupted() {
 
   // The last write to the telemetry is the best estimate of when the writer died.
   struct stat st {};
-  json end_estimate = nullptr;
+  std::optional<std::string> end_estimate;
   if (::stat(telemetry_.path().c_str(), &st) == 0)
     end_estimate = utc_iso8601(std::chrono::system_clock::time_point{
         std::chrono::duration_cast<std::chrono::system_clock::duration>(
@@ -103,25 +102,25 @@ Status Session::mark_interrupted() {
             std::chrono::nanoseconds{st.st_mtim.tv_nsec})});
 
   const std::string found = utc_iso8601(std::chrono::system_clock::now());
-  const json details{{"found_utc", found},
-                     {"ticks_recovered", scan.frames},
-                     {"first_t_s", first_t ? json(*first_t) : json(nullptr)},
-                     {"last_t_s", last_t ? json(*last_t) : json(nullptr)},
-                     {"corrupt_frames", scan.corrupt_frames},
-                     {"corrupt_blocks", scan.corrupt_blocks},
-                     {"torn_bytes", scan.torn_bytes},
-                     {"missing_records", scan.missing_seq}};
-  json manifest = manifest_;
-  manifest["outcome"] = outcome_name(Outcome::interrupted);
-  manifest["end_utc"] = end_estimate;
-  manifest["end_utc_estimated"] = true;
-  manifest["interrupted"] = details;
-  json& counts = manifest["counts"];
-  counts["written_records"] = scan.frames;
-  counts["ticks"] = scan.frames == 0 ? 0 : static_cast<std::uint64_t>(last_seq) + 1;
-  counts["dropped_records"] = scan.missing_seq;
-  manifest["metrics"] = compact_metrics_json(metrics.result());
-  manifest[key::clinical] = range_json(range.result());
+  Interruption details;
+  details.found_utc = found;
+  details.ticks_recovered = scan.frames;
+  details.first_t_s = first_t;
+  details.last_t_s = last_t;
+  details.corrupt_frames = scan.corrupt_frames;
+  details.corrupt_blocks = scan.corrupt_blocks;
+  details.torn_bytes = scan.torn_bytes;
+  details.missing_records = scan.missing_seq;
+  Manifest manifest = manifest_;
+  manifest.outcome = Outcome::interrupted;
+  manifest.end_utc = end_estimate;
+  manifest.end_utc_estimated = true;
+  manifest.interrupted = details;
+  manifest.counts.written_records = scan.frames;
+  manifest.counts.ticks = scan.frames == 0 ? 0 : static_cast<std::uint64_t>(last_seq) + 1;
+  manifest.counts.dropped_records = scan.missing_seq;
+  manifest.metrics = compact_metrics_json(metrics.result());
+  manifest.clinical = range_json(range.result());
 
   // The event log first: if we die between the two writes, the next reader marks again.
   const fs::path events = folder_ / kEventsFile;
@@ -141,13 +140,13 @@ Status Session::mark_interrupted() {
         {"kind", event_name(EventKind::interrupted)},
         {"message", "session found interrupted: its writer ended without closing it"},
         {"details",
-         details}}.dump();
+         to_json(details)}}.dump();
     line.push_back('\n');
     if (torn) line.insert(line.begin(), '\n');
     if (Status s = write_all(fd.get(), line.data(), line.size(), events); !s.ok()) return s;
     ::fdatasync(fd.get());
   }
-  std::string text = manifest.dump(2);
+  std::string text = to_json(manifest).dump(2);
   text.push_back('\n');
   if (Status s = write_file_atomic(folder_ / kManifestFile, text); !s.ok()) return s;
   manifest_ = std::move(manifest);

@@ -26,7 +26,7 @@ class Session {
   static Status open(const std::filesystem::path& folder, Session& out, OpenOptions options = {});
 
   const std::filesystem::path& folder() const { return folder_; }
-  const nlohmann::json& manifest() const { return manifest_; }
+  const Manifest& manifest() const { return manifest_; }
   Outcome outcome() const;
   bool writer_alive() const { return writer_alive_; }  ///< the writing process holds the lock
   bool marked_interrupted() const { return marked_interrupted_; }  ///< by this open
@@ -40,13 +40,13 @@ class Session {
   Status mark_interrupted();
 
   std::filesystem::path folder_;
-  nlohmann::json manifest_;
+  Manifest manifest_;
   TelemetryFile telemetry_;
   bool writer_alive_ = false;
   bool marked_interrupted_ = false;
 };
 
-/// Reads and validates a manifest.json.
-Status read_manifest(const std::filesystem::path& folder, nlohmann::json& out);
+/// Reads and checks a manifest.json (parse_manifest); errors name the file.
+Status read_manifest(const std::filesystem::path& folder, Manifest& out);
 
 }  // namespace dorsa::sessions

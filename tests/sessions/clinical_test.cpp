@@ -101,7 +101,7 @@ TEST(Clinical, KnownRangesRepetitionsAndForces) {
   EXPECT_EQ(c.movements[0].direction, "flexion");
   EXPECT_EQ(*c.force_limit_N[0], 45.0);
   // The recorder kept the same range figures in the manifest.
-  const auto kept = parse_range_json(session.manifest()["clinical"]);
+  const auto kept = parse_range_json(session.manifest().clinical);
   ASSERT_TRUE(kept);
   EXPECT_NEAR(*kept->directions[0].achieved_deg, 27.0, 1e-4);
   EXPECT_NEAR(*kept->max_force_N, 42.5, 1e-4);
@@ -179,8 +179,8 @@ TEST(CompressedTelemetry, ReadsBackEveryRecordExactlyAndIsSmaller) {
   EXPECT_LT(fs::file_size(zstd / "telemetry.dtlm") * 3, fs::file_size(plain / "telemetry.dtlm"));
   Session session;
   ASSERT_TRUE(Session::open(zstd, session).ok());
-  EXPECT_EQ(session.manifest()["telemetry"]["compression"], "zstd");
-  EXPECT_EQ(session.manifest()["telemetry"]["format_version"], 2);
+  EXPECT_EQ(session.manifest().telemetry.compression, "zstd");
+  EXPECT_EQ(session.manifest().telemetry.format_version, 2);
 }
 
 TEST(CompressedTelemetry, ADamagedBlockCostsOnlyItselfAndATornTailIsIgnored) {

@@ -141,7 +141,8 @@ TEST_P(CrashSafety, SigkillLosesAtMostTheLastSecond) {
     const double loss_s = kT * static_cast<double>(pushed - scan.frames);
     worst_loss_s = std::max(worst_loss_s, loss_s);
     EXPECT_LE(loss_s, kMaxLoss_s) << scan.frames << " of " << pushed << " records on disk";
-    EXPECT_EQ(session.manifest()["interrupted"]["ticks_recovered"], scan.frames);
+    ASSERT_TRUE(session.manifest().interrupted.has_value());
+    EXPECT_EQ(session.manifest().interrupted->ticks_recovered, scan.frames);
 
     // The manifest on disk is valid JSON and says interrupted; a second reader leaves it.
     std::ifstream in{folder / "manifest.json"};

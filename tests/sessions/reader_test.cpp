@@ -28,13 +28,15 @@ TEST(SessionReader, MarksADeadWritersSessionInterruptedOnce) {
   EXPECT_TRUE(session.marked_interrupted());
   EXPECT_FALSE(session.writer_alive());
   EXPECT_EQ(session.outcome(), Outcome::interrupted);
-  const json& m = session.manifest();
-  EXPECT_EQ(m["interrupted"]["ticks_recovered"], 300);
-  EXPECT_EQ(m["interrupted"]["last_t_s"], 2.99);
-  EXPECT_TRUE(m["interrupted"]["found_utc"].is_string());
-  EXPECT_EQ(m["counts"]["ticks"], 300);
-  EXPECT_EQ(m["metrics"]["samples"], 300);
-  EXPECT_TRUE(m["end_utc"].is_string());
+  const Manifest& m = session.manifest();
+  ASSERT_TRUE(m.interrupted.has_value());
+  EXPECT_EQ(m.interrupted->ticks_recovered, 300u);
+  EXPECT_EQ(m.interrupted->last_t_s, 2.99);
+  EXPECT_FALSE(m.interrupted->found_utc.empty());
+  EXPECT_EQ(m.counts.ticks, 300u);
+  EXPECT_EQ(m.metrics["samples"], 300);
+  EXPECT_TRUE(m.end_utc.has_value());
+  EXPECT_TRUE(m.end_utc_estimated);
 
   std::vector<json> events;
   std::uint64_t bad = 0;
@@ -86,7 +88,7 @@ TEST(SessionReader, DamagedFoldersGiveClearErrors) {
       << R"({"format": "dorsa-session", "format_version": 1, "therapy": "x", "outcome": "won"})";
   s = Session::open(good, session);
   EXPECT_NE(s.error.find("damaged manifest"), std::string::npos) << s.error;
-  EXPECT_NE(s.error.find("start_utc"), std::string::npos) << s.error;
+  EXPECT_NE(s.error.find("\"software\" is missing"), std::string::npos) << s.error;
 }
 
 }  // namespace

@@ -210,9 +210,9 @@ TEST(Recorder, FullRingDropsAndCountsNeverBlocks) {
 
   Session session;
   ASSERT_TRUE(Session::open(recorder->folder(), session).ok());
-  const json& counts = session.manifest()["counts"];
-  EXPECT_EQ(counts["dropped_records"], refused);
-  EXPECT_EQ(counts["written_records"], 1000 - refused);
+  const SessionCounts& counts = session.manifest().counts;
+  EXPECT_EQ(counts.dropped_records, refused);
+  EXPECT_EQ(counts.written_records, 1000 - refused);
   EXPECT_EQ(session.telemetry().scan().frames, 1000 - refused);
   std::vector<json> events;
   std::uint64_t bad = 0;
