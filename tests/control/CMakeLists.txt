@@ -9,7 +9,7 @@ dorsa_add_test(dorsa_control_test
     joint_controller_test.cpp
     controller_settings_test.cpp
     controller_set_test.cpp
-  LIBS dorsa_engine_control dorsa_engine_trajectory rapidcheck rapidcheck_gtest)
+  LIBS dorsa_engine_control dorsa_engine_trajectory dorsa_engine_plant rapidcheck rapidcheck_gtest)
 
 dorsa_add_test(dorsa_differentiate_command_test
   SOURCES differentiate_command_test.cpp

@@ -153,12 +153,12 @@ TEST(JointControllerClosedLoop, TwistingBeatsThePublishedSchemeUnderAnUnmeasured
 }
 
 TEST(JointControllerClosedLoop, PublishedSchemeIsPushedOffWithSmallGains) {
-  // Eq. 30 without f_i must dominate the back-EMF at the reference speed (≈ 12 % of the duty
-  // range on the column) with its sign terms alone: with gains that do not, it is tens of
-  // degrees off.
+  // Eq. 30 without f_i must dominate the back-EMF at the reference speed (22.4 deg/s against
+  // the shipped column's 285 deg/s no-load speed: ≈ 8 % of the duty range) with its sign terms
+  // alone: with gains that do not (together under 4 %), it is degrees off.
   JointControlSettings s = variant("twisting-paper");
-  s.r1_duty = 0.05;
-  s.r2_duty = 0.025;
+  s.r1_duty = 0.025;
+  s.r2_duty = 0.0125;
   s.lipschitz_duty = 0.15;
   JointWorld world;
   world.load_N_m = 5.0;
@@ -177,13 +177,13 @@ TEST(JointControllerClosedLoop, IntegralActionIsWhatRejectsTheLoad) {
 }
 
 TEST(JointControllerClosedLoop, OneSetOfGainsFitsTheColumnAndTheArms) {
-  // The same file on an arm's motor (lighter, 200:1, twice the no-load speed) with an
-  // unmeasured stiffness-like load: the gain scaling makes the arm as good as the column.
+  // The same file on an arm's motor (lighter: 34 N·m stall against the column's 271, 200:1)
+  // with an unmeasured stiffness-like load: the gain scaling makes the arm as good as the column.
   JointWorld arm;
   arm.nominal_inertia_kg_m2 = 0.02;
   arm.gravity_N_m = 0.3;
   arm.friction_N_m = 0.15;
-  arm.stiffness_N_m_per_rad = 1.3;  // 1 N·m at 45°: 11 % of the arm's stall torque
+  arm.stiffness_N_m_per_rad = 1.3;  // 1 N·m at 45°: 3 % of the arm's stall torque
   for (const std::string name : {"twisting", "twisting-implicit"}) {
     const auto f = run_single_joint(variant(name, false), arm_motor(), arm);
     EXPECT_LT(f.max_error_deg, 0.3) << name;

@@ -5,41 +5,42 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <random>
+#include <string_view>
 
+#include <gtest/gtest.h>
+
+#include "dsl/plan/joints.hpp"
 #include "engine/control/joint_controller.hpp"
 #include "engine/model/dc_motor.hpp"
+#include "engine/plant/joint_motors.hpp"
 #include "tests/support/sigmoid_move.hpp"
 
 namespace dorsa::engine::testing {
 
 inline constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
 
-/// The study plants' column drive: the first design's (24 V, 20 W, 300:1: stall 51.5 N·m, 195 °/s),
-/// before models/motors.toml was sized for the admissible pad forces (docs/plant.md).
-inline DcMotor column_motor() {
-  DcMotor m;
-  m.gear_ratio = 300.0;
-  m.gear_efficiency = 0.70;
-  m.torque_constant_N_m_per_A = 0.0235;
-  m.back_emf_V_s_per_rad = 0.0235;
-  m.resistance_ohm = 2.3;
-  m.supply_V = 24.0;
-  m.rotor_inertia_kg_m2 = 1.1e-6;
-  return m;
+/// The orthosis's drives as shipped (models/motors.toml): a test of the joint controllers claims
+/// properties of this orthosis, so it runs them on its motors, not on a design of its own.
+inline DcMotor shipped_motor(std::string_view joint) {
+  const Result<JointMotors> motors = load_joint_motors(DORSA_SOURCE_DIR "/models/motors.toml");
+  const std::optional<std::size_t> j = joint_index(joint);
+  if (!motors.ok() || !j) {
+    ADD_FAILURE() << "models/motors.toml does not load, or no joint " << joint;
+    return {};
+  }
+  return (*motors.value)[*j];
 }
 
-/// The study plants' arm drive: the first design's (24 V, 6 W, 200:1: stall 9.0 N·m, 344 °/s).
+/// The column's drive (alpha1's group).
+inline DcMotor column_motor() {
+  return shipped_motor("alpha1");
+}
+
+/// The arms' drive (theta11's group).
 inline DcMotor arm_motor() {
-  DcMotor m;
-  m.gear_ratio = 200.0;
-  m.gear_efficiency = 0.70;
-  m.torque_constant_N_m_per_A = 0.020;
-  m.back_emf_V_s_per_rad = 0.020;
-  m.resistance_ohm = 7.5;
-  m.supply_V = 24.0;
-  m.rotor_inertia_kg_m2 = 4.0e-7;
-  return m;
+  return shipped_motor("theta11");
 }
 
 /// The sensor chain's parameters (defaults: the prototype's, §3.2).
