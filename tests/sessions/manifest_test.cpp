@@ -17,14 +17,18 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using testing::TempDir;
 
-json recorded_manifest(const fs::path& root) {
-  const fs::path folder = testing::write_session(
+/// A finished session of 120 records at rest; its folder.
+fs::path recorded_session(const fs::path& root) {
+  return testing::write_session(
       root, 120,
       [](Record& r, const StandardColumnIds& ids, std::size_t k) {
         testing::fill_at_rest(r, ids, 0.01 * static_cast<double>(k));
       },
       {true}, SessionEnd{Outcome::completed, 0, json{{"note", "done"}}});
-  std::ifstream in{folder / "manifest.json"};
+}
+
+json recorded_manifest(const fs::path& root) {
+  std::ifstream in{recorded_session(root) / "manifest.json"};
   return json::parse(in);
 }
 
@@ -97,12 +101,7 @@ TEST(Manifest, ANewerFormatVersionIsRefusedWithAClearError) {
 
 TEST(Manifest, ANewerDorsasSessionFolderIsRefusedByTheReaderNamingTheFile) {
   TempDir tmp;
-  const fs::path folder = testing::write_session(
-      tmp.path(), 20,
-      [](Record& r, const StandardColumnIds& ids, std::size_t k) {
-        testing::fill_at_rest(r, ids, 0.01 * static_cast<double>(k));
-      },
-      {true}, SessionEnd{Outcome::completed, 0, json::object()});
+  const fs::path folder = recorded_session(tmp.path());
   std::ifstream in{folder / "manifest.json"};
   json newer = json::parse(in);
   in.close();
