@@ -30,7 +30,7 @@ class Message {
   std::span<char> buffer() { return buffer_; }
 
  private:
-  std::array<char, 200> buffer_{};
+  std::array<char, 320> buffer_{};  // a protective stop: prefix, the cause (200), the slowing
 };
 
 }  // namespace
@@ -281,7 +281,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     const SafetyAssessment judged = supervisor.assess(
         SupervisorInput{frame, measured_against, force_limit, health, T,
                         current != nullptr ? current->speed_limit_deg_s : 0.0, last_saturated,
-                        powered, yield_on ? &yielded.velocity_deg_s : nullptr});
+                        powered, yield_on ? &yielded.velocity_deg_s : nullptr, &control.duty});
     if (powered && sequence.state() == SupervisorState::running) {
       if (judged.action == SafetyAction::hold && !force_holding)
         parts.sink.event(t_s, LoopEventKind::force_hold, describe(judged, message.buffer()));

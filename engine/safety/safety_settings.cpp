@@ -51,6 +51,13 @@ Result<SafetySettings> read(settings::SettingsFile file) {
                  .optional(),
              settings::real("max_saturation_s", s.max_saturation_s, Range::closed(0.05, 30.0), "s")
                  .optional(),
+             settings::real("unresponsive_effort", s.unresponsive_effort, Range::closed(0.05, 1.0))
+                 .optional(),
+             settings::real("unresponsive_error_deg", s.unresponsive_error_deg,
+                            Range::closed(0.01, 10.0), "deg")
+                 .optional(),
+             settings::real("unresponsive_s", s.unresponsive_s, Range::closed(0.1, 30.0), "s")
+                 .optional(),
              settings::real("contact_lost_N", s.contact_lost_N, Range::closed(0.0, 50.0), "N")
                  .optional(),
              settings::real("contact_lost_s", s.contact_lost_s, Range::closed(0.0, 5.0), "s")

@@ -81,6 +81,8 @@ std::string_view safety_reason_name(SafetyReason reason) {
       return "sensor_stuck";
     case SafetyReason::saturation:
       return "saturation";
+    case SafetyReason::drive_unresponsive:
+      return "drive_unresponsive";
     case SafetyReason::contact_lost:
       return "contact_lost";
     case SafetyReason::pad_ceiling:
@@ -139,6 +141,12 @@ std::string_view describe(const SafetyAssessment& a, std::span<char> buffer) {
       return put(buffer,
                  "{:.0f} drive(s) saturated for {:.2f} s without a break (at most {:.2f} s)",
                  static_cast<double>(a.index), a.value, a.limit);
+    case SafetyReason::drive_unresponsive:
+      return put(buffer,
+                 "{}'s drive does not respond: {:.0f} % of its stall torque commanded (at least "
+                 "{:.0f} %) for {:.2f} s, its joint still behind its reference: a dead motor or "
+                 "driver",
+                 kJointNames[a.index], 100.0 * a.value, 100.0 * a.limit, a.held_s);
     case SafetyReason::contact_lost:
       return put(buffer, "pad {} ({}) lost contact: reads {:.1f} N, below {:.1f} N for {:.2f} s",
                  a.index + 1, pad_name(a.index), a.value, a.limit, a.held_s);
@@ -240,6 +248,7 @@ void SafetySupervisor::restart() {
   reference_seen_ = false;
   travel_since_change_deg_.setZero();
   saturated_s_ = 0.0;
+  unresponsive_s_.setZero();
   contact_lost_s_.fill(0.0);
 }
 
@@ -344,6 +353,8 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
               settings_.max_tracking_error_deg};
   }
   const auto window = static_cast<std::size_t>(std::lround(settings_.speed_window_s / dt_s));
+  JointVector rate = JointVector::Zero();  // each joint's measured speed over the window
+  bool rated = false;
   if (window >= 1 && window < kHistory && history_count_ > window) {
     const std::size_t newest = (history_next_ + kHistory - 1) % kHistory;
     const std::size_t oldest = (history_next_ + kHistory - 1 - window) % kHistory;
@@ -351,7 +362,8 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
     // (or a master's late tick) must not make the window look shorter than the motion took.
     const double stamped_s = history_t_s_[newest] - history_t_s_[oldest];
     const double span_s = stamped_s > 0.0 ? stamped_s : static_cast<double>(window) * dt_s;
-    const JointVector rate = (history_[newest] - history_[oldest]) / span_s;
+    rate = (history_[newest] - history_[oldest]) / span_s;
+    rated = true;
     // What the loop commanded beyond the plan (the eq. 4 yield giving way) within the window is
     // motion asked for, not a runaway: its largest size is allowed on top of the plan's.
     JointVector beyond = JointVector::Zero();
@@ -389,6 +401,34 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
   if (saturated_s_ > settings_.max_saturation_s)
     return {SafetyAction::stop, SafetyReason::saturation, in.saturated_joints, saturated_s_,
             settings_.max_saturation_s};
+  // A drive that does not respond (a dead motor or driver). The motor model gives its joint
+  // torque as τ = τ_stall·(d − ω/ω_nl) (engine/model/dc_motor.hpp, models/motors.toml), so
+  // d − ω/ω_nl is the share of its stall torque the drive was asked for at the measured speed.
+  // A healthy drive asked for that much moves its joint onto the reference or holds against a
+  // load; one whose joint stays behind the reference in the very direction it pushes, tick
+  // after tick, is not delivering it. The orthosis is over-actuated: the pads and the other
+  // joints drag a dead joint along inside the tracking bound, so only the command betrays it.
+  // A leaky count (up while so, down as fast otherwise): one ADC step across the error bound
+  // neither starts the count afresh nor trips it.
+  if (in.driving && in.commanded_duty != nullptr && rated) {
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      const auto i = static_cast<Eigen::Index>(j);
+      const double no_load_deg_s = machine_.max_motor_speed_deg_s[i];
+      if (no_load_deg_s <= 0.0) continue;
+      const double effort = (*in.commanded_duty)[i] - rate[i] / no_load_deg_s;
+      const double behind_deg =
+          (in.reference_deg[i] - frame.angle_deg[i]) * (effort >= 0.0 ? 1.0 : -1.0);
+      const bool unanswered = std::abs(effort) >= settings_.unresponsive_effort &&
+                              behind_deg >= settings_.unresponsive_error_deg;
+      unresponsive_s_[i] =
+          unanswered ? unresponsive_s_[i] + dt_s : std::max(0.0, unresponsive_s_[i] - dt_s);
+      if (unresponsive_s_[i] > settings_.unresponsive_s)
+        return {SafetyAction::stop, SafetyReason::drive_unresponsive, j,
+                std::abs(effort),   settings_.unresponsive_effort,    unresponsive_s_[i]};
+    }
+  } else if (!in.driving) {
+    unresponsive_s_.setZero();
+  }
   if (contact_rule_ && settings_.contact_lost_s > 0.0)
     for (std::size_t p = 0; p < kPadCount; ++p) {
       contact_lost_s_[p] =

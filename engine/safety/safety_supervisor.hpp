@@ -37,14 +37,19 @@ struct SafetySettings {
                                           ///< no-load travel in one tick is implausible
   double stuck_travel_deg = 1.0;          ///< reading frozen while the reference moved this far
   double max_saturation_s = 1.0;          ///< a drive saturated this long without a break
-  double contact_lost_N = 1.0;            ///< a pad's raw reading below this has lost contact
-  double contact_lost_s = 0.0;     ///< … for this long (0: the rule is off, docs/safety.md)
-  double attach_min_N = 3.0;       ///< before the first movement every pad reads at least
-  double attach_max_N = 40.0;      ///< … this much and at most this much
-  double protective_stop_s = 0.5;  ///< category 1: decelerate along the path within this
-  double protective_hold_s = 0.5;  ///< … hold at rest this long, then remove power
-  double restart_ramp_s = 2.0;     ///< a restart moves from the measured posture to the
-                                   ///< reference over this long
+  /// A drive that does not respond: its commanded effort (duty − ω/ω_nl, the share of its stall
+  /// torque the motor model gives at the measured speed) at least this large …
+  double unresponsive_effort = 0.3;
+  double unresponsive_error_deg = 0.1;  ///< … while its joint stays this far behind, pushed
+  double unresponsive_s = 1.0;          ///< … for this long (a leaky count): protective stop
+  double contact_lost_N = 1.0;          ///< a pad's raw reading below this has lost contact
+  double contact_lost_s = 0.0;          ///< … for this long (0: the rule is off, docs/safety.md)
+  double attach_min_N = 3.0;            ///< before the first movement every pad reads at least
+  double attach_max_N = 40.0;           ///< … this much and at most this much
+  double protective_stop_s = 0.5;       ///< category 1: decelerate along the path within this
+  double protective_hold_s = 0.5;       ///< … hold at rest this long, then remove power
+  double restart_ramp_s = 2.0;          ///< a restart moves from the measured posture to the
+                                        ///< reference over this long
 };
 
 /// IEC 60204-1 §9.2.2: category 0 removes power at once; category 1 decelerates under power
@@ -77,6 +82,8 @@ enum class SafetyReason : std::uint8_t {
   sensor_jump,         ///< a potentiometer moved more in one tick than its motor can
   sensor_stuck,        ///< a potentiometer frozen while its joint is driven along the path
   saturation,          ///< a drive saturated for too long: the joint cannot follow
+  drive_unresponsive,  ///< a drive commanded hard while its joint does not follow: a dead
+                       ///< motor or driver (`value`: the effort, `held_s`: for how long)
   contact_lost,        ///< a pad no longer presses on the body (strap loose or off)
   pad_ceiling,         ///< a pad read above its region's ISO/TS 15066 ceiling
   not_attached,        ///< attach check: a pad's contact force outside the window
@@ -128,6 +135,9 @@ struct SupervisorInput {
   /// Joint speeds the loop commands beyond the plan's (the force yield's, eq. 4), deg/s; the
   /// joint speed rule allows their size on top of the plan's peak. Null: none.
   const JointVector* beyond_plan_deg_s = nullptr;
+  /// The duty cycles commanded in the last tick (what the bridges were given, in [−1, 1]): the
+  /// drive-response rule compares them with the motion they produced. Null: not judged.
+  const JointVector* commanded_duty = nullptr;
 };
 
 class SafetySupervisor {
@@ -198,6 +208,7 @@ class SafetySupervisor {
   JointVector last_reference_deg_ = JointVector::Zero();
   bool reference_seen_ = false;
   double saturated_s_ = 0.0;
+  JointVector unresponsive_s_ = JointVector::Zero();  ///< each drive's leaky count, s
   std::array<double, kPadCount> contact_lost_s_{};
 };
 

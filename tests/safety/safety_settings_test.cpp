@@ -35,6 +35,24 @@ TEST(SafetySettings, UnknownKeysWrongTypesAndRangesAreDiagnostics) {
   EXPECT_NE(r.diagnostics[2].message.find("outside"), std::string::npos);
 }
 
+TEST(SafetySettings, TheDriveResponseRuleReadsItsThreeSettingsWithTheirRanges) {
+  const Result<SafetySettings> r = parse_safety_settings(
+      "[safety]\nunresponsive_effort = 0.4\nunresponsive_error_deg = 0.2\nunresponsive_s = 2\n",
+      "s.toml");
+  ASSERT_TRUE(r.ok()) << (r.diagnostics.empty() ? "" : r.diagnostics[0].message);
+  EXPECT_DOUBLE_EQ(r.value->unresponsive_effort, 0.4);
+  EXPECT_DOUBLE_EQ(r.value->unresponsive_error_deg, 0.2);
+  EXPECT_DOUBLE_EQ(r.value->unresponsive_s, 2.0);
+  const Result<SafetySettings> bad =
+      parse_safety_settings("[safety]\nunresponsive_effort = 1.5\nunresponsive_s = 0\n", "s.toml");
+  ASSERT_FALSE(bad.ok());
+  ASSERT_EQ(bad.diagnostics.size(), 2u);
+  EXPECT_EQ(bad.diagnostics[0].line, 2u);
+  EXPECT_NE(bad.diagnostics[0].message.find("outside"), std::string::npos)
+      << bad.diagnostics[0].message;
+  EXPECT_EQ(bad.diagnostics[1].line, 3u);
+}
+
 TEST(SafetySettings, StaleFramesAreAnIntegerNeverTruncated) {
   const Result<SafetySettings> fraction =
       parse_safety_settings("[safety]\nmax_stale_frames = 2.5\n", "s.toml");
