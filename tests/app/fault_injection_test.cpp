@@ -83,15 +83,19 @@ class FaultInjection : public ::testing::Test {
     std::string err;
   };
 
+  /// `fault` empty: a healthy run.
   Outcome run_with(const std::string& fault, const std::string& body,
-                   const std::string& models = "") const {
+                   const std::string& models = "", const std::string& script = "",
+                   const std::vector<std::string>& extra = {}) const {
     Outcome o;
     std::vector<std::string> args;
     if (!models.empty()) args = {"--models", models};
     for (const std::string& a :
-         {std::string("run"), script_, std::string("--sim"), std::string("--body"), body,
-          std::string("--fault"), fault, std::string("--sessions"), (dir_ / "sessions").string()})
+         {std::string("run"), script.empty() ? script_ : script, std::string("--sim"),
+          std::string("--body"), body, std::string("--sessions"), (dir_ / "sessions").string()})
       args.push_back(a);
+    if (!fault.empty()) args.insert(args.end(), {"--fault", fault});
+    args.insert(args.end(), extra.begin(), extra.end());
     const ProcessResult r = dorsa(args);
     o.status = r.status;
     o.err = r.err;
@@ -199,6 +203,63 @@ TEST_F(FaultInjection, ASpasmIsAProtectiveStop) {
   // Not at rest: the body still in spasm drives the held orthosis (13.5 deg/s on one joint at
   // power off, seed 1) — docs/safety.md, "What is not found".
   expect_handled(o, 4, o.summary.value("stop_reason", ""), 1.0, false);
+}
+
+// A dead drive (an open winding: no torque, no back-EMF) is carried along by the pads and the
+// other 22 joints inside the tracking bound; the drive-response rule finds it once the controller
+// asks it for unresponsive_effort (30 %) of its stall torque with the joint still behind, for
+// unresponsive_s (1 s). How soon the controller asks that much depends on how hard the movement
+// works the joint (docs/safety.md): theta12 carries the shoulder through the flexion (1.2 s
+// measured, bound 2 s); alpha2 is barely used by a flexion, so its lag, and the integral that
+// answers it, grow slowly (8.2 s measured, bound 10 s).
+TEST_F(FaultInjection, ADeadArmDriveIsFoundByItsUnansweredCommand) {
+  const Outcome o = run_with("motor-fail@2:theta12", "medium");
+  expect_handled(o, 4, "drive_unresponsive", 2.0);
+  bool named = false;
+  for (const auto& e : o.events)
+    if (e.value("kind", "") == "safety_stop" &&
+        e.value("message", "").find("theta12's drive does not respond") != std::string::npos)
+      named = true;
+  EXPECT_TRUE(named) << "the stop must name the dead drive";
+}
+
+TEST_F(FaultInjection, ADeadColumnDriveIsFoundByItsUnansweredCommand) {
+  const Outcome o = run_with("motor-fail@2:alpha2", "medium");
+  expect_handled(o, 4, "drive_unresponsive", 10.0);
+  bool named = false;
+  for (const auto& e : o.events)
+    if (e.value("kind", "") == "safety_stop" &&
+        e.value("message", "").find("alpha2's drive does not respond") != std::string::npos)
+      named = true;
+  EXPECT_TRUE(named) << "the stop must name the dead drive";
+}
+
+// The other side of the drive-response rule: the guarding volunteer (x9 stiffness in episodes)
+// loads every drive hardest, and the therapy must still complete. The run must contain
+// episodes (the truth's pad forces well above the same run's without guarding), or the test
+// would prove nothing.
+TEST_F(FaultInjection, AHealthyRunWithAGuardingVolunteerIsNoDeadDrive) {
+  const std::string script = (dir_ / "healthy.dorsa").string();
+  std::ofstream(script) << "therapy \"healthy\"\nrepeat 2 {\n  flexion 30 deg in 10 s\n"
+                           "  hold 3 s\n  neutral in 10 s\n  rotation right 15 deg in 10 s\n"
+                           "  neutral in 10 s\n}\n";
+  const Outcome o = run_with("", "volunteer3", "", script);
+  EXPECT_EQ(o.status, 0) << o.err << o.summary.dump(2);
+  EXPECT_EQ(o.summary.value("stop_reason", "none"), "none") << o.summary.dump(2);
+  const auto strongest_pad_N = [](const Table& t) {
+    double most = 0.0;
+    for (std::size_t c = 0; c < t.names.size(); ++c)
+      if (t.names[c].rfind("true_pad", 0) == 0)
+        for (const auto& row : t.rows)
+          most = std::max(most, std::abs(row[c]));
+    return most;
+  };
+  const Outcome calm = run_with("", "volunteer3", "", script, {"--no-guarding"});
+  EXPECT_EQ(calm.status, 0) << calm.err;
+  EXPECT_GT(strongest_pad_N(o.telemetry), 1.3 * strongest_pad_N(calm.telemetry))
+      << "no guarding episode in the run";
+  std::fprintf(stderr, "strongest pad %.1f N guarding, %.1f N without\n",
+               strongest_pad_N(o.telemetry), strongest_pad_N(calm.telemetry));
 }
 
 TEST_F(FaultInjection, APadThatComesOffIsFoundAsLostContactWhereThatRuleIsOn) {
