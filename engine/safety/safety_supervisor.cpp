@@ -331,6 +331,7 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
     history_reference_[history_next_] = in.reference_deg;
     history_beyond_[history_next_] =
         in.beyond_plan_deg_s ? in.beyond_plan_deg_s->cwiseAbs().eval() : JointVector::Zero();
+    history_duty_[history_next_] = in.commanded_duty ? *in.commanded_duty : JointVector::Zero();
     history_next_ = (history_next_ + 1) % kHistory;
     history_count_ = std::min(history_count_ + 1, kHistory);
   }
@@ -408,16 +409,26 @@ SafetyAssessment SafetySupervisor::assess(const SupervisorInput& in) {
   // load; one whose joint stays behind the reference in the very direction it pushes, tick
   // after tick, is not delivering it. The orthosis is over-actuated: the pads and the other
   // joints drag a dead joint along inside the tracking bound, so only the command betrays it.
-  // A leaky count (up while so, down as fast otherwise): one ADC step across the error bound
-  // neither starts the count afresh nor trips it.
+  // Duty and lag are averaged over the speed window, as the speed is (the model is linear, so
+  // the means obey it too): a relay controller's ±duty in a limit cycle around the reference
+  // (the published scheme) is no sustained push. A leaky count (up while so, down as fast
+  // otherwise): one ADC step across the error bound neither starts it afresh nor trips it.
   if (in.driving && in.commanded_duty != nullptr && rated) {
+    JointVector mean_duty = JointVector::Zero();
+    JointVector mean_behind_deg = JointVector::Zero();
+    for (std::size_t k = 0; k < window; ++k) {  // the duties that made the window's motion
+      const std::size_t at = (history_next_ + kHistory - 1 - k) % kHistory;
+      mean_duty += history_duty_[at];
+      mean_behind_deg += history_reference_[at] - history_[at];
+    }
+    mean_duty /= static_cast<double>(window);
+    mean_behind_deg /= static_cast<double>(window);
     for (std::size_t j = 0; j < kJointCount; ++j) {
       const auto i = static_cast<Eigen::Index>(j);
       const double no_load_deg_s = machine_.max_motor_speed_deg_s[i];
       if (no_load_deg_s <= 0.0) continue;
-      const double effort = (*in.commanded_duty)[i] - rate[i] / no_load_deg_s;
-      const double behind_deg =
-          (in.reference_deg[i] - frame.angle_deg[i]) * (effort >= 0.0 ? 1.0 : -1.0);
+      const double effort = mean_duty[i] - rate[i] / no_load_deg_s;
+      const double behind_deg = mean_behind_deg[i] * (effort >= 0.0 ? 1.0 : -1.0);
       const bool unanswered = std::abs(effort) >= settings_.unresponsive_effort &&
                               behind_deg >= settings_.unresponsive_error_deg;
       unresponsive_s_[i] =

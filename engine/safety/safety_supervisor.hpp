@@ -37,8 +37,9 @@ struct SafetySettings {
                                           ///< no-load travel in one tick is implausible
   double stuck_travel_deg = 1.0;          ///< reading frozen while the reference moved this far
   double max_saturation_s = 1.0;          ///< a drive saturated this long without a break
-  /// A drive that does not respond: its commanded effort (duty − ω/ω_nl, the share of its stall
-  /// torque the motor model gives at the measured speed) at least this large …
+  /// A drive that does not respond: its commanded effort over the speed window (mean duty −
+  /// ω/ω_nl, the share of its stall torque the motor model gives at the measured speed) at
+  /// least this large …
   double unresponsive_effort = 0.3;
   double unresponsive_error_deg = 0.1;  ///< … while its joint stays this far behind, pushed
   double unresponsive_s = 1.0;          ///< … for this long (a leaky count): protective stop
@@ -200,6 +201,7 @@ class SafetySupervisor {
   std::array<double, kHistory> history_t_s_{};             ///< each reading's own time stamp
   std::array<JointVector, kHistory> history_reference_{};  ///< the reference at each reading
   std::array<JointVector, kHistory> history_beyond_{};     ///< |beyond_plan_deg_s| at each reading
+  std::array<JointVector, kHistory> history_duty_{};       ///< the duty that led to each reading
   std::size_t history_count_ = 0;
   std::size_t history_next_ = 0;
   // Stuck: the reading when it last changed, and the reference travel since.

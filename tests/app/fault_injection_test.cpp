@@ -209,9 +209,9 @@ TEST_F(FaultInjection, ASpasmIsAProtectiveStop) {
 // other 22 joints inside the tracking bound; the drive-response rule finds it once the controller
 // asks it for unresponsive_effort (30 %) of its stall torque with the joint still behind, for
 // unresponsive_s (1 s). How soon the controller asks that much depends on how hard the movement
-// works the joint (docs/safety.md): theta12 carries the shoulder through the flexion (1.2 s
+// works the joint (docs/safety.md): theta12 carries the shoulder through the flexion (1.3 s
 // measured, bound 2 s); alpha2 is barely used by a flexion, so its lag, and the integral that
-// answers it, grow slowly (8.2 s measured, bound 10 s).
+// answers it, grow slowly (8.3 s measured, bound 10 s).
 TEST_F(FaultInjection, ADeadArmDriveIsFoundByItsUnansweredCommand) {
   const Outcome o = run_with("motor-fail@2:theta12", "medium");
   expect_handled(o, 4, "drive_unresponsive", 2.0);

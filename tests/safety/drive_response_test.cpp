@@ -61,6 +61,13 @@ class DriveResponse : public ::testing::Test {
     return -1;
   }
   int most_ticks() const { return static_cast<int>(std::lround(settings_.unresponsive_s / T)); }
+  int window_ticks() const { return static_cast<int>(std::lround(settings_.speed_window_s / T)); }
+  /// A fault that starts at tick 0 trips once the window's means have crossed the bounds (within
+  /// the speed window) and the count has passed unresponsive_s (one tick's rounding either way).
+  void expect_trips_in_time(int at) const {
+    EXPECT_GE(at, most_ticks() - 1);
+    EXPECT_LE(at, most_ticks() + window_ticks() + 1);
+  }
 };
 
 TEST_F(DriveResponse, ADriveCommandedHardWhoseJointStaysBehindIsAProtectiveStop) {
@@ -70,9 +77,7 @@ TEST_F(DriveResponse, ADriveCommandedHardWhoseJointStaysBehindIsAProtectiveStop)
   frame_.angle_deg[alpha2] = 0.0;
   duty_[alpha2] = settings_.unresponsive_effort + 0.1;
   SafetyAssessment a;
-  const int at = ticks_until_stop(3 * most_ticks(), &a);
-  // Stops in the tick the count passes unresponsive_s (one tick's rounding either way).
-  EXPECT_NEAR(at, most_ticks(), 1);
+  expect_trips_in_time(ticks_until_stop(3 * most_ticks(), &a));
   EXPECT_EQ(a.action, SafetyAction::stop);
   EXPECT_EQ(stop_category(a.action), StopCategory::category_1);
   EXPECT_EQ(a.reason, SafetyReason::drive_unresponsive);
@@ -92,7 +97,7 @@ TEST_F(DriveResponse, NegativeEffortAndAJointAheadIsTheSameFault) {
   reference_[4] = -0.3;  // the joint is ahead (above its reference), the drive pulls it back
   duty_[4] = -0.6;
   SafetyAssessment a;
-  EXPECT_NEAR(ticks_until_stop(3 * most_ticks(), &a), most_ticks(), 1);
+  expect_trips_in_time(ticks_until_stop(3 * most_ticks(), &a));
   EXPECT_EQ(a.reason, SafetyReason::drive_unresponsive);
   EXPECT_EQ(a.index, 4u);
 }
@@ -114,7 +119,7 @@ TEST_F(DriveResponse, JustAboveBothBoundsItCountsJustBelowEitherNothingDoes) {
   // Just above both bounds: counts.
   reference_[3] = settings_.unresponsive_error_deg + 1e-3;
   duty_[3] = settings_.unresponsive_effort + 1e-3;
-  EXPECT_NEAR(ticks_until_stop(3 * most_ticks()), most_ticks(), 1);
+  expect_trips_in_time(ticks_until_stop(3 * most_ticks()));
 }
 
 TEST_F(DriveResponse, AJointMovingAtTheSpeedItsDutyBuysIsAHealthyDrive) {
@@ -140,18 +145,20 @@ TEST_F(DriveResponse, AJointMovingAtTheSpeedItsDutyBuysIsAHealthyDrive) {
   EXPECT_EQ(a.reason, SafetyReason::drive_unresponsive);
 }
 
-TEST_F(DriveResponse, TheCountIsLeakyAnOnAndOffFaultDoesNotTripButAPersistentOneDoes) {
+TEST_F(DriveResponse, TheCountIsLeakyBurstsDoNotTripButAPersistentLagWithGapsDoes) {
   settle();
   const int most = most_ticks();
   duty_[12] = 0.8;
-  // 90 % of the time on, then as long off: the count goes back to zero each time.
+  // Behind for 0.6 s, then on the reference for 1.2 s, again and again: the count rises for the
+  // burst (and the window's tail), falls back to zero in the gap, never reaches 1 s.
   for (int cycle = 0; cycle < 5; ++cycle) {
     reference_[12] = 1.0;
-    ASSERT_EQ(ticks_until_stop(most * 9 / 10), -1) << cycle;
+    ASSERT_EQ(ticks_until_stop(most * 6 / 10), -1) << cycle;
     reference_[12] = 0.0;
-    ASSERT_EQ(ticks_until_stop(most * 9 / 10), -1) << cycle;
+    ASSERT_EQ(ticks_until_stop(most * 12 / 10), -1) << cycle;
   }
-  // Two ticks on for one off: the count grows by a tick every three, and trips at 3 × most.
+  // Behind with a one-tick gap every third tick: a dead drive's reading that an ADC step now
+  // and then carries onto the reference. The window's mean stays behind: it trips.
   int ticks = 0;
   SafetyAssessment a;
   for (; ticks < 4 * most && a.action == SafetyAction::proceed; ++ticks) {
@@ -159,7 +166,21 @@ TEST_F(DriveResponse, TheCountIsLeakyAnOnAndOffFaultDoesNotTripButAPersistentOne
     a = tick();
   }
   EXPECT_EQ(a.reason, SafetyReason::drive_unresponsive);
-  EXPECT_NEAR(ticks, 3 * most, 4);
+  expect_trips_in_time(ticks - 1);
+}
+
+TEST_F(DriveResponse, ARelayAroundTheReferenceIsNoSustainedPush) {
+  settle();
+  // The published scheme's limit cycle: full ±0.6 duty switching with the error's sign, the
+  // joint swinging ±0.5 deg about its reference every 0.1 s. Each tick alone looks like a push
+  // with the joint behind; over the window neither the duty nor the lag is sustained.
+  const std::size_t alpha4 = column_joint_index(4);
+  for (int k = 0; k < 5 * most_ticks(); ++k) {
+    const double phase = static_cast<double>(k % 10) / 10.0;
+    frame_.angle_deg[alpha4] = 0.5 * std::sin(2.0 * 3.141592653589793 * phase);
+    duty_[alpha4] = frame_.angle_deg[alpha4] > 0.0 ? -0.6 : 0.6;
+    ASSERT_EQ(tick().action, SafetyAction::proceed) << k;
+  }
 }
 
 TEST_F(DriveResponse, NothingIsJudgedWithoutPowerOrWithoutACommandAndARestartForgets) {
@@ -183,7 +204,7 @@ TEST_F(DriveResponse, NothingIsJudgedWithoutPowerOrWithoutACommandAndARestartFor
 
 // Seeded random cases: a healthy drive (effort below the bound, or the joint within the error
 // bound, or pushed the other way) with ADC-like noise on the reading never trips; a dead one
-// (effort and lag beyond both bounds) always trips, within one tick of unresponsive_s.
+// (effort and lag beyond both bounds) always trips, within the speed window of unresponsive_s.
 TEST_F(DriveResponse, RandomHealthyDrivesNeverTripAndRandomDeadOnesAlwaysDo) {
   std::mt19937 random(20261218);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -228,7 +249,8 @@ TEST_F(DriveResponse, RandomHealthyDrivesNeverTripAndRandomDeadOnesAlwaysDo) {
     }
     if (dead) {
       // The reading's dither (an ADC step) cannot carry the lag below the bound: no tick leaks.
-      EXPECT_NEAR(stopped, most_ticks(), 1)
+      EXPECT_GE(stopped, most_ticks() - 1) << "trial " << trial;
+      EXPECT_LE(stopped, most_ticks() + window_ticks() + 1)
           << "trial " << trial << " effort " << effort << " lag " << lag;
     } else {
       EXPECT_EQ(stopped, -1) << "trial " << trial << " effort " << effort << " lag " << lag;
