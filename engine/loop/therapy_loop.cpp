@@ -281,7 +281,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     const SafetyAssessment judged = supervisor.assess(
         SupervisorInput{frame, measured_against, force_limit, health, T,
                         current != nullptr ? current->speed_limit_deg_s : 0.0, last_saturated,
-                        powered, yield_on ? &yielded.velocity_deg_s : nullptr, &control.duty});
+                        powered, yield_on ? &yielded.velocity_deg_s : nullptr,
+                        answered ? nullptr : &control.duty});  // a master applies its own duty
     if (powered && sequence.state() == SupervisorState::running) {
       if (judged.action == SafetyAction::hold && !force_holding)
         parts.sink.event(t_s, LoopEventKind::force_hold, describe(judged, message.buffer()));
