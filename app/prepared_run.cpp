@@ -191,8 +191,9 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
       return nullptr;
     }
     run->device_ = std::move(*prepared.value);
-    exit_code = kExitOk;
-    return run;
+    return run->prepare_identification(models, run->device_->spec().link.period_s, err, exit_code)
+               ? std::move(run)
+               : nullptr;
   }
 
   engine::SimulationSpec spec;
@@ -222,24 +223,32 @@ std::unique_ptr<PreparedRun> PreparedRun::prepare(const RunOptions& options, con
     return nullptr;
   }
   run->simulation_ = std::move(*simulation.value);
+  return run->prepare_identification(models, run->simulation_->spec().period_s, err, exit_code)
+             ? std::move(run)
+             : nullptr;
+}
 
+bool PreparedRun::prepare_identification(const std::filesystem::path& models, double period_s,
+                                         std::ostream& err, int& exit_code) {
+  // Eq. 5 on either plant: it reads what a device reports too (measured column joints and pad
+  // forces), and its ψ of the measured column is the range the orthosis reached (docs/reports.md).
   Result<engine::IdentificationSettings> identification = engine::load_identification_settings(
       models / std::string(engine::kIdentificationSettingsFile));
   dsl::render(err, identification.diagnostics, "");
   if (!identification.ok()) {
     exit_code = kExitInvalidInput;
-    return nullptr;
+    return false;
   }
-  Result<engine::TrunkImpedanceEstimator> estimator = engine::TrunkImpedanceEstimator::make(
-      *run->map_, *identification.value, run->simulation_->spec().period_s);
+  Result<engine::TrunkImpedanceEstimator> estimator =
+      engine::TrunkImpedanceEstimator::make(*map_, *identification.value, period_s);
   dsl::render(err, estimator.diagnostics, "");
   if (!estimator.ok()) {
     exit_code = kExitInvalidInput;
-    return nullptr;
+    return false;
   }
-  run->identification_.emplace(std::move(*estimator.value));
+  identification_.emplace(std::move(*estimator.value));
   exit_code = kExitOk;
-  return run;
+  return true;
 }
 
 bool PreparedRun::connect(std::ostream& err, int& exit_code) {

@@ -100,6 +100,9 @@ class PreparedRun {
  private:
   PreparedRun() = default;
   bool realtime() const { return options_.realtime || on_device(); }  // the master keeps time
+  /// The eq. 5 estimator at the plant's tick; false (with `exit_code`) on a bad settings file.
+  bool prepare_identification(const std::filesystem::path& models, double period_s,
+                              std::ostream& err, int& exit_code);
 
   RunOptions options_;
   std::optional<PatientProfile> patient_;

@@ -151,7 +151,7 @@ class Decimator {
       out.t_s.push_back(t);
       for (std::size_t a = 0; a < kTrunkAxisCount; ++a) {
         out.plan_deg[a].push_back(v[a]);
-        out.trunk_deg[a].push_back(v[kTrunkAxisCount + a]);
+        out.reached_deg[a].push_back(v[kTrunkAxisCount + a]);
       }
       for (std::size_t p = 0; p < kPadCount; ++p)
         out.pad_N[p].push_back(v[2 * kTrunkAxisCount + p]);
@@ -206,7 +206,19 @@ bool abandons_movement(std::string_view kind) {
 }
 
 bool identifies_stiffness(std::string_view kind) {
-  return kind.find("stiffness") != std::string_view::npos;
+  return kind == event_name(EventKind::stiffness_identified);
+}
+
+std::string_view reach_source_name(ReachSource source) {
+  switch (source) {
+    case ReachSource::trunk:
+      return "trunk";
+    case ReachSource::orthosis:
+      return "orthosis";
+    case ReachSource::none:
+      break;
+  }
+  return "";
 }
 
 std::string direction_words(std::string_view direction) {
@@ -232,6 +244,10 @@ void RangeAccumulator::add(const std::byte* record) {
       const double v = read_value(*schema_, record, *ids_.trunk_deg[a]);
       raise(achieved_[direction_index(a, v >= 0.0)], std::abs(v));
     }
+    if (ids_.posture_deg[a]) {
+      const double v = read_value(*schema_, record, *ids_.posture_deg[a]);
+      if (std::isfinite(v)) raise(orthosis_[direction_index(a, v >= 0.0)], std::abs(v));
+    }
   }
   for (std::size_t p = 0; p < kPadCount; ++p)
     if (ids_.pad_N[p]) raise(pads_[p], std::abs(read_value(*schema_, record, *ids_.pad_N[p])));
@@ -239,12 +255,20 @@ void RangeAccumulator::add(const std::byte* record) {
 
 RangeFigures RangeAccumulator::result() const {
   RangeFigures r;
-  r.trunk_recorded = std::any_of(ids_.trunk_deg.begin(), ids_.trunk_deg.end(),
-                                 [](const auto& id) { return id.has_value(); });
+  const auto any = [](const auto& ids) {
+    return std::any_of(ids.begin(), ids.end(), [](const auto& id) { return id.has_value(); });
+  };
+  r.trunk_recorded = any(ids_.trunk_deg);
+  // The trunk itself where the plant knows it; else the orthosis's measured column.
+  r.reached_by = r.trunk_recorded        ? ReachSource::trunk
+                 : any(ids_.posture_deg) ? ReachSource::orthosis
+                                         : ReachSource::none;
   for (std::size_t d = 0; d < kDirectionCount; ++d) {
     r.directions[d].name = std::string{kDirectionNames[d]};
     r.directions[d].planned_deg = planned_[d];
-    r.directions[d].achieved_deg = achieved_[d];
+    r.directions[d].achieved_deg =
+        r.reached_by == ReachSource::orthosis ? orthosis_[d] : achieved_[d];
+    r.directions[d].orthosis_deg = orthosis_[d];
   }
   r.max_pad_force_N = pads_;
   for (const auto& p : pads_)
@@ -256,12 +280,14 @@ json range_json(const RangeFigures& f) {
   json directions = json::object();
   for (const DirectionRange& d : f.directions)
     directions[d.name] = {{"planned_deg", opt(d.planned_deg)},
-                          {"achieved_deg", opt(d.achieved_deg)}};
+                          {"achieved_deg", opt(d.achieved_deg)},
+                          {"orthosis_deg", opt(d.orthosis_deg)}};
   json pads = json::array();
   for (const auto& p : f.max_pad_force_N)
     pads.push_back(opt(p));
   return json{{key::range_of_motion, directions},
               {key::trunk_recorded, f.trunk_recorded},
+              {key::reached_by, f.reached_known() ? json(reach_source_name(f.reached_by)) : json()},
               {key::max_pad_force_N, pads},
               {key::max_force_N, opt(f.max_force_N)}};
 }
@@ -275,8 +301,16 @@ std::optional<RangeFigures> parse_range_json(const json& j) {
     const json& r = j[key::range_of_motion].value(f.directions[d].name, json::object());
     f.directions[d].planned_deg = read_opt(r, "planned_deg");
     f.directions[d].achieved_deg = read_opt(r, "achieved_deg");
+    f.directions[d].orthosis_deg = read_opt(r, "orthosis_deg");
   }
-  f.trunk_recorded = j.value("trunk_recorded", false);
+  f.trunk_recorded = j.value(std::string{key::trunk_recorded}, false);
+  // Sessions recorded before reached_by was written reached by the trunk or not at all.
+  const json& by = j.value(std::string{key::reached_by}, json());
+  const std::string by_name = by.is_string() ? by.get<std::string>() : "";
+  f.reached_by = by_name == reach_source_name(ReachSource::orthosis) ? ReachSource::orthosis
+                 : by_name == reach_source_name(ReachSource::trunk) || f.trunk_recorded
+                     ? ReachSource::trunk
+                     : ReachSource::none;
   if (j.contains("max_pad_force_N") && j["max_pad_force_N"].is_array())
     for (std::size_t p = 0; p < kPadCount && p < j["max_pad_force_N"].size(); ++p)
       if (j["max_pad_force_N"][p].is_number()) f.max_pad_force_N[p] = j["max_pad_force_N"][p];
@@ -299,6 +333,13 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
   std::vector<std::optional<double>> reach(segment_count);
   std::int32_t highest_segment = -1;
   std::int32_t last_segment = -1;
+  // What measures the reach: the trunk's columns where there are any, else the orthosis's
+  // measured column (RangeAccumulator::result() makes the same choice for the range).
+  const auto recorded = [](const StandardColumnIds::PerAxis& axes) {
+    return std::any_of(axes.begin(), axes.end(), [](const auto& id) { return id.has_value(); });
+  };
+  const StandardColumnIds::PerAxis& reached =
+      recorded(ids.trunk_deg) ? ids.trunk_deg : ids.posture_deg;
   std::vector<double> limits(segment_count, nan);
   for (std::size_t i = 0; i < segment_count; ++i) {
     const PadForces& f = plan->segments[i].force_limit_N;
@@ -332,7 +373,7 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
     std::array<double, Decimator::kSeries> v{};
     for (std::size_t a = 0; a < kTrunkAxisCount; ++a) {
       v[a] = value(ids.plan_deg[a]);
-      v[kTrunkAxisCount + a] = value(ids.trunk_deg[a]);
+      v[kTrunkAxisCount + a] = value(reached[a]);
     }
     for (std::size_t p = 0; p < kPadCount; ++p)
       v[2 * kTrunkAxisCount + p] = std::abs(value(ids.pad_N[p]));
@@ -344,8 +385,8 @@ ClinicalSummary clinical_summary(const Session& session, const Plan* plan,
       const Segment& s = plan->segments[excursion_of[segment]];
       const std::size_t axis = main_axis(s);
       const double sign = s.to[kTrunkAxes[axis]] >= 0.0 ? 1.0 : -1.0;
-      const double trunk = value(ids.trunk_deg[axis]);
-      if (std::isfinite(trunk)) raise(reach[excursion_of[segment]], sign * trunk);
+      const double went = value(reached[axis]);
+      if (std::isfinite(went)) raise(reach[excursion_of[segment]], sign * went);
     }
   });
   out.range = range.result();
@@ -481,9 +522,13 @@ std::string clinical_text(const ClinicalSummary& s) {
     const bool reached = d.achieved_deg && *d.achieved_deg >= 0.5;
     if (!planned && !reached) continue;
     line(fmt::format("  {:<26} {:>6}  {:>6}", direction_words(d.name), fixed(d.planned_deg, 1),
-                     s.range.trunk_recorded ? fixed(d.achieved_deg, 1) : "n/a"));
+                     s.range.reached_known() ? fixed(d.achieved_deg, 1) : "n/a"));
   }
-  if (!s.range.trunk_recorded)
+  if (s.range.reached_by == ReachSource::orthosis)
+    line(
+        "  (reached: the orthosis's column as its sensors measured it; the trunk itself lags it by "
+        "the pads' and the tissue's give)");
+  else if (!s.range.reached_known())
     line("  (reached: not measured on this plant; the orthosis has no sensor of the trunk itself)");
   line("");
   if (s.plan_known) {

@@ -30,9 +30,16 @@ inline constexpr std::size_t kDirectionCount = 6;
 struct DirectionRange {
   std::string name;                    ///< "flexion", "extension", "side_flexion_left", …
   std::optional<double> planned_deg;   ///< farthest the plan went this way (≥ 0), null: never
-  std::optional<double> achieved_deg;  ///< farthest the patient's trunk went (simulation truth)
-  std::optional<double> orthosis_deg;  ///< not recorded yet: reserved for a measured posture
+  std::optional<double> achieved_deg;  ///< farthest the trunk went, as RangeFigures::reached_by
+  std::optional<double> orthosis_deg;  ///< farthest the orthosis's column went (its sensors)
 };
+
+/// What measured the range reached: the patient's own trunk (only a simulation knows it), or the
+/// orthosis's column as its potentiometers read it (posture_* columns, the kinematic map's ψ of
+/// the measured column joints; on the orthosis the only measure there is). The trunk lags the
+/// column by the pads' and the tissue's give (docs/reports.md).
+enum class ReachSource { none, trunk, orthosis };
+std::string_view reach_source_name(ReachSource source);  ///< "trunk", "orthosis"; "" for none
 
 /// Range of motion and forces from the telemetry alone (also kept in the manifest, so that
 /// `dorsa progress` reads no telemetry).
@@ -40,7 +47,9 @@ struct RangeFigures {
   std::array<DirectionRange, kDirectionCount> directions;
   std::array<std::optional<double>, kPadCount> max_pad_force_N;  ///< max |pad_i|, any mode
   std::optional<double> max_force_N;                             ///< the largest of them
-  bool trunk_recorded = false;  ///< trunk_* columns present (a simulated patient)
+  bool trunk_recorded = false;                 ///< trunk_* columns present (a simulated patient)
+  ReachSource reached_by = ReachSource::none;  ///< what `achieved_deg` measured
+  bool reached_known() const { return reached_by != ReachSource::none; }
 };
 
 /// Accumulates RangeFigures record by record (the recorder thread calls it as it writes).
@@ -53,7 +62,7 @@ class RangeAccumulator {
  private:
   const Schema* schema_;
   StandardColumnIds ids_;
-  std::array<std::optional<double>, kDirectionCount> planned_, achieved_;
+  std::array<std::optional<double>, kDirectionCount> planned_, achieved_, orthosis_;
   std::array<std::optional<double>, kPadCount> pads_;
 };
 
@@ -70,7 +79,7 @@ struct MovementFigures {
   std::uint32_t planned_reps = 0;    ///< segments the plan has for it
   std::uint32_t done_reps = 0;       ///< of them, the ones the therapy got through
   std::uint32_t abandoned = 0;       ///< abandoned by the supervisor (force)
-  std::vector<double> achieved_deg;  ///< per repetition reached, the farthest the trunk went
+  std::vector<double> achieved_deg;  ///< per repetition, the farthest it went (as reached_by)
 };
 
 /// A supervisor's or operator's event, in plain words.
@@ -84,7 +93,8 @@ struct ClinicalEvent {
 /// a force peak survives however long the session.
 struct PlotSeries {
   std::vector<double> t_s;
-  std::array<std::vector<double>, kTrunkAxisCount> plan_deg, trunk_deg;
+  std::array<std::vector<double>, kTrunkAxisCount> plan_deg;
+  std::array<std::vector<double>, kTrunkAxisCount> reached_deg;  ///< as RangeFigures::reached_by
   std::array<std::vector<double>, kPadCount> pad_N;
   std::vector<double> force_limit_N;  ///< the lowest pad limit in force (plan), NaN unknown
 };

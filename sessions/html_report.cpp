@@ -23,6 +23,11 @@ std::string fixed(const std::optional<double>& v, int decimals) {
   return v && std::isfinite(*v) ? fmt::format("{:.{}f}", *v, decimals) : "n/a";
 }
 
+/// Who reached the range, in a legend's or a caption's words.
+std::string_view reached_words(ReachSource by) {
+  return by == ReachSource::orthosis ? "orthosis's column (measured)" : "patient's trunk";
+}
+
 /// A number for gnuplot's data files; "?" is declared missing.
 std::string datum(double v) {
   return std::isfinite(v) ? fmt::format("{:.6g}", v) : "?";
@@ -294,16 +299,17 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
         "front\n",
         a * t_scale);
 
-  // Trunk axes: plan against the patient's trunk, one panel per axis that moves.
+  // Trunk axes: plan against what reached (the trunk, or the orthosis's column), one panel per
+  // axis that moves.
   std::vector<std::size_t> axes;
   for (std::size_t a = 0; a < kTrunkAxisCount; ++a)
-    if (moves(s.plan_deg[a], s.trunk_deg[a])) axes.push_back(a);
+    if (moves(s.plan_deg[a], s.reached_deg[a])) axes.push_back(a);
   if (!axes.empty()) {
     std::string rows;
     for (std::size_t i = 0; i < s.t_s.size(); ++i) {
       rows += datum(s.t_s[i] * t_scale);
       for (std::size_t a = 0; a < kTrunkAxisCount; ++a)
-        rows += " " + datum(s.plan_deg[a][i]) + " " + datum(s.trunk_deg[a][i]);
+        rows += " " + datum(s.plan_deg[a][i]) + " " + datum(s.reached_deg[a][i]);
       rows += "\n";
     }
     const std::string file = plot.data("trunk", rows);
@@ -318,8 +324,9 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
       body += fmt::format("set ylabel \"{} (deg)\"\n", names[a]);
       body += k + 1 == axes.size() ? fmt::format("set xlabel \"{}\"\n", t_label) : "unset xlabel\n";
       body += fmt::format("plot {} using 1:{} with lines lt 7 title \"planned\"", file, 2 + 2 * a);
-      if (c.range.trunk_recorded)
-        body += fmt::format(", '' using 1:{} with lines lt 1 title \"patient's trunk\"", 3 + 2 * a);
+      if (c.range.reached_known())
+        body += fmt::format(", '' using 1:{} with lines lt 1 title \"{}\"", 3 + 2 * a,
+                            reached_words(c.range.reached_by));
       body += "\n";
     }
     body += "unset multiplot\n";
@@ -360,7 +367,7 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
     for (const DirectionRange& d : c.range.directions) {
       if (!d.planned_deg || *d.planned_deg < 0.5) continue;
       rows += fmt::format("{} {} {}\n", gp_string(direction_words(d.name)), datum(*d.planned_deg),
-                          c.range.trunk_recorded && d.achieved_deg ? datum(*d.achieved_deg) : "?");
+                          c.range.reached_known() && d.achieved_deg ? datum(*d.achieved_deg) : "?");
     }
     if (!rows.empty()) {
       const std::string file = plot.data("rom", rows);
@@ -414,7 +421,7 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
   for (const DirectionRange& d : c.range.directions) {
     if (!d.planned_deg || *d.planned_deg < 0.5) continue;
     const std::optional<double> reached =
-        c.range.trunk_recorded ? d.achieved_deg : std::optional<double>{};
+        c.range.reached_known() ? d.achieved_deg : std::optional<double>{};
     add(fmt::format(
         "<tr><td>{}</td><td class=\"num\" data-key=\"planned-{}\">{}</td>"
         "<td class=\"num\" data-key=\"reached-{}\">{}</td><td class=\"num\">{}</td></tr>\n",
@@ -423,13 +430,18 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
         reached ? fmt::format("{:.0f} %", 100.0 * *reached / *d.planned_deg) : "n/a"));
   }
   add("</table>\n");
-  if (!c.range.trunk_recorded)
+  if (c.range.reached_by == ReachSource::orthosis)
+    add("<p class=\"note\">Reached: the orthosis's column as its sensors measured it. The "
+        "patient's trunk itself lags it by the pads' and the tissue's give; the orthosis has no "
+        "sensor of the trunk.</p>\n");
+  else if (!c.range.reached_known())
     add("<p class=\"note\">Reached: not measured on this plant (the orthosis has no sensor of the "
         "patient's trunk itself).</p>\n");
   if (svgs.count("rom"))
     add("<figure>" + svgs["rom"] +
-        "<figcaption>Range of motion per direction: planned against reached by the patient's "
-        "trunk.</figcaption></figure>\n");
+        fmt::format("<figcaption>Range of motion per direction: planned against reached by the "
+                    "{}.</figcaption></figure>\n",
+                    reached_words(c.range.reached_by)));
 
   // Movements and repetitions.
   add("<h3>Movements and repetitions</h3>\n");
@@ -455,15 +467,16 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
           "{:.1f}</td><td class=\"num\" data-key=\"best-{}\">{}</td><td>{}</td><td class=\"num\">{}"
           "</td></tr>\n",
           html_escape(mv.label), i, mv.done_reps, mv.planned_reps, mv.planned_deg, i,
-          c.range.trunk_recorded ? fixed(best, 1) : "n/a", each.empty() ? "-" : each,
+          c.range.reached_known() ? fixed(best, 1) : "n/a", each.empty() ? "-" : each,
           mv.abandoned));
     }
     add("</table>\n");
   }
   if (svgs.count("trunk"))
     add("<figure>" + svgs["trunk"] +
-        "<figcaption>The trunk over time: planned (dashed) against the patient's trunk. Shaded: "
-        "force holds; dotted red lines: abandoned movements.</figcaption></figure>\n");
+        fmt::format("<figcaption>The trunk over time: planned (dashed) against the {}. Shaded: "
+                    "force holds; dotted red lines: abandoned movements.</figcaption></figure>\n",
+                    reached_words(c.range.reached_by)));
   add("</section>\n");
 
   // Forces.
@@ -609,7 +622,7 @@ std::string progress_text(const PatientDisplay& patient, const std::vector<Progr
     }
     std::string dirs;
     for (std::size_t d = 0; d < kDirectionCount; ++d)
-      dirs += fmt::format(" {:>6}", r.range && r.range->trunk_recorded
+      dirs += fmt::format(" {:>6}", r.range && r.range->reached_known()
                                         ? fixed(r.range->directions[d].achieved_deg, 1)
                                         : "n/a");
     out += fmt::format("{:<24} {:<14} {:>7}{} {:>7} {:>5} {:>5} {:>7}\n", r.start_utc, r.outcome,
@@ -618,7 +631,8 @@ std::string progress_text(const PatientDisplay& patient, const std::vector<Progr
                        fixed(r.rms_error_deg, 3));
   }
   out +=
-      "\nRange reached by the patient's trunk per direction (deg); sessions that did not "
+      "\nRange reached per direction (deg): by the patient's trunk in simulation, by the "
+      "orthosis's column as its sensors measured it on the orthosis; sessions that did not "
       "complete are listed with their outcome.\n";
   return out;
 }
@@ -635,7 +649,7 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
     if (!r.problem.empty()) continue;
     std::string line = std::to_string(n);
     for (std::size_t d = 0; d < kDirectionCount; ++d)
-      line += " " + (r.range && r.range->trunk_recorded && r.range->directions[d].achieved_deg
+      line += " " + (r.range && r.range->reached_known() && r.range->directions[d].achieved_deg
                          ? datum(*r.range->directions[d].achieved_deg)
                          : std::string{"?"});
     line += " " + (r.range && r.range->max_force_N ? datum(*r.range->max_force_N) : "?");
@@ -666,7 +680,7 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
         if (!r.problem.empty() || !r.range) continue;
         const DirectionRange& dr = r.range->directions[d];
         used = used || (dr.planned_deg && *dr.planned_deg >= 0.05) ||
-               (r.range->trunk_recorded && dr.achieved_deg && *dr.achieved_deg >= 0.5);
+               (r.range->reached_known() && dr.achieved_deg && *dr.achieved_deg >= 0.5);
       }
       if (used) shown.push_back(d);
     }
@@ -725,7 +739,7 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
     for (std::size_t d = 0; d < kDirectionCount; ++d)
       b += fmt::format("<td class=\"num\" data-key=\"reached-{}-{}\">{}</td>", k,
                        r.range ? r.range->directions[d].name : "",
-                       r.range && r.range->trunk_recorded
+                       r.range && r.range->reached_known()
                            ? fixed(r.range->directions[d].achieved_deg, 1)
                            : "n/a");
     b += fmt::format(
@@ -735,9 +749,9 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
         r.identified_stiffness.is_null() ? "-" : html_escape(r.identified_stiffness.dump()),
         fixed(r.rms_error_deg, 3));
   }
-  b += "</table>\n<p class=\"note\">Range: the farthest the patient's trunk went each way (n/a "
-       "where "
-       "the plant does not measure the trunk). Sessions that did not complete are shown with their "
+  b += "</table>\n<p class=\"note\">Range: the farthest the patient's trunk went each way in "
+       "simulation, or the orthosis's column as its sensors measured it on the orthosis (n/a where "
+       "neither was recorded). Sessions that did not complete are shown with their "
        "outcome in red, not dropped.</p></section>\n";
   if (svgs.count("range"))
     b += "<section><h2>Trends</h2><figure>" + svgs["range"] +

@@ -41,6 +41,7 @@ inline constexpr std::string_view clinical = "clinical";          ///< kClinical
 // is also the manifest's `clinical`, which `dorsa progress` reads.
 inline constexpr std::string_view range_of_motion = "range_of_motion";
 inline constexpr std::string_view trunk_recorded = "trunk_recorded";
+inline constexpr std::string_view reached_by = "reached_by";  ///< "trunk", "orthosis" or null
 inline constexpr std::string_view max_force_N = "max_force_N";
 inline constexpr std::string_view plan_known = "plan_known";
 inline constexpr std::string_view plan_problem = "plan_problem";
@@ -129,16 +130,16 @@ inline constexpr std::array kReportKeys{
 };
 
 /// Keys of the range figures (range_json): the manifest's `clinical`, and part of the report's.
-inline constexpr std::array kRangeKeys{key::range_of_motion, key::trunk_recorded,
+inline constexpr std::array kRangeKeys{key::range_of_motion, key::trunk_recorded, key::reached_by,
                                        key::max_pad_force_N, key::max_force_N};
 
 /// Keys of the report's `clinical` object (clinical_json); `plan_problem` only when the plan is
 /// not known. Add a new clinical figure here.
 inline constexpr std::array kClinicalKeys{
-    key::range_of_motion,     key::trunk_recorded, key::max_pad_force_N, key::max_force_N,
-    key::plan_known,          key::plan_problem,   key::movements,       key::planned_segments,
-    key::reached_segments,    key::force_limit_N,  key::force_holds,     key::force_hold_s,
-    key::abandoned_movements, key::events,
+    key::range_of_motion,  key::trunk_recorded,      key::reached_by,    key::max_pad_force_N,
+    key::max_force_N,      key::plan_known,          key::plan_problem,  key::movements,
+    key::planned_segments, key::reached_segments,    key::force_limit_N, key::force_holds,
+    key::force_hold_s,     key::abandoned_movements, key::events,
 };
 
 /// Keys of metrics_json(), also in every report; add a new metric here.

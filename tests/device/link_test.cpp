@@ -125,6 +125,15 @@ TEST_F(Link, ATherapyOverACleanLinkCompletesAndRecordsTheDevice) {
   EXPECT_LE(pace.at("p99_jitter_s").get<double>(), pace.at("max_jitter_s").get<double>() + 1e-12);
   EXPECT_NE(master_->out().find("configured: controller twisting"), std::string::npos);
   stop_master();
+
+  // The clinician's range on the orthosis: its measured column (no trunk sensor), said so.
+  Process report({DORSA_EXECUTABLE, "report", last_line(r.out), "--json"}, dir_ / "run");
+  ASSERT_EQ(report.wait(), 0) << report.err();
+  const nlohmann::json clinical = nlohmann::json::parse(report.out()).at("clinical");
+  EXPECT_EQ(clinical.at("reached_by"), "orthosis") << clinical.dump(2);
+  const nlohmann::json& flexion = clinical.at("range_of_motion").at("flexion");
+  EXPECT_NEAR(flexion.at("planned_deg").get<double>(), 10.0, 1e-3) << flexion.dump();
+  EXPECT_NEAR(flexion.at("achieved_deg").get<double>(), 10.0, 0.5) << flexion.dump();
 }
 
 TEST_F(Link, GarbageBeforeAndBetweenFramesIsSkipped) {

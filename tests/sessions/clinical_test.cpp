@@ -3,6 +3,7 @@
 // block by block, and version 1 files still read.
 #include "sessions/clinical.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fcntl.h>
@@ -10,6 +11,7 @@
 #include <unistd.h>
 
 #include "sessions/metrics.hpp"
+#include "sessions/report_keys.hpp"
 #include "sessions/session_reader.hpp"
 #include "sessions/telemetry_file.hpp"
 #include "tests/sessions/synthetic_session.hpp"
@@ -105,6 +107,72 @@ TEST(Clinical, KnownRangesRepetitionsAndForces) {
   ASSERT_TRUE(kept);
   EXPECT_NEAR(*kept->directions[0].achieved_deg, 27.0, 1e-4);
   EXPECT_NEAR(*kept->max_force_N, 42.5, 1e-4);
+}
+
+TEST(Clinical, OnTheOrthosisTheRangeIsTheMeasuredColumns) {
+  // A device records no trunk: the range reached is the kinematic map's ψ of the measured column
+  // joints (posture_*), said so, and the simulation's trunk wins where both are recorded.
+  TempDir tmp;
+  const Plan plan = two_flexions();
+  const auto fill = [&](bool trunk) {
+    return [&, trunk](Record& r, const StandardColumnIds& ids, std::size_t k) {
+      const double t = 0.01 * static_cast<double>(k);
+      testing::fill_at_rest(r, ids, t);
+      const auto [flexion, segment] = plan_at(plan, t);
+      r.set(*ids.segment, segment);
+      r.set(*ids.plan_deg[0], flexion);
+      // The column goes 95 % of the way, then 85 %; the trunk lags it (90 %, 80 %).
+      r.set(*ids.posture_deg[0], (t < 9.0 ? 0.95 : 0.85) * flexion);
+      r.set(*ids.posture_deg[2], -0.3);  // rotation: sensor noise to the right
+      if (trunk) r.set(*ids.trunk_deg[0], (t < 9.0 ? 0.9 : 0.8) * flexion);
+    };
+  };
+  Session device;
+  ASSERT_TRUE(Session::open(
+                  testing::write_session(tmp.path() / "device", 1800, fill(false), {false}), device)
+                  .ok());
+  const ClinicalSummary c = clinical_summary(device, &plan);
+  EXPECT_FALSE(c.range.trunk_recorded);
+  ASSERT_EQ(c.range.reached_by, ReachSource::orthosis);
+  EXPECT_NEAR(*c.range.directions[0].achieved_deg, 28.5, 1e-4);
+  EXPECT_NEAR(*c.range.directions[0].orthosis_deg, 28.5, 1e-4);
+  ASSERT_EQ(c.movements.size(), 1u);
+  ASSERT_EQ(c.movements[0].achieved_deg.size(), 2u);
+  EXPECT_NEAR(c.movements[0].achieved_deg[0], 28.5, 1e-4);
+  EXPECT_NEAR(c.movements[0].achieved_deg[1], 25.5, 1e-4);
+  EXPECT_NEAR(*std::max_element(c.series.reached_deg[0].begin(), c.series.reached_deg[0].end()),
+              28.5, 1e-4);
+  const std::string text = clinical_text(c);
+  EXPECT_NE(text.find("28.5"), std::string::npos) << text;
+  EXPECT_NE(text.find("the orthosis's column as its sensors measured it"), std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("not measured on this plant"), std::string::npos) << text;
+  // Kept in the manifest for `dorsa progress`, with what measured it.
+  const auto kept = parse_range_json(device.manifest().clinical);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(kept->reached_by, ReachSource::orthosis);
+  EXPECT_NEAR(*kept->directions[0].achieved_deg, 28.5, 1e-4);
+  EXPECT_EQ(range_json(*kept), range_json(c.range));
+
+  Session sim;
+  ASSERT_TRUE(
+      Session::open(testing::write_session(tmp.path() / "sim", 1800, fill(true), {true}), sim)
+          .ok());
+  const ClinicalSummary s = clinical_summary(sim, &plan);
+  ASSERT_EQ(s.range.reached_by, ReachSource::trunk);
+  EXPECT_NEAR(*s.range.directions[0].achieved_deg, 27.0, 1e-4);
+  EXPECT_NEAR(*s.range.directions[0].orthosis_deg, 28.5, 1e-4);
+  EXPECT_NEAR(s.movements[0].achieved_deg[1], 24.0, 1e-4);
+}
+
+TEST(Clinical, ARangeRecordedBeforeReachedByReadsAsTheTrunk) {
+  nlohmann::json old = range_json(RangeFigures{});
+  old.erase(std::string{key::reached_by});
+  old[std::string{key::trunk_recorded}] = true;
+  ASSERT_TRUE(parse_range_json(old));
+  EXPECT_EQ(parse_range_json(old)->reached_by, ReachSource::trunk);
+  old[std::string{key::trunk_recorded}] = false;
+  EXPECT_EQ(parse_range_json(old)->reached_by, ReachSource::none);
 }
 
 TEST(Clinical, OnePassGivesTheSameMetricsAsTheirOwnRead) {
