@@ -209,6 +209,31 @@ bool identifies_stiffness(std::string_view kind) {
   return kind == event_name(EventKind::stiffness_identified);
 }
 
+std::array<IdentifiedAxis, kTrunkAxisCount> identified_axes(const json& k) {
+  // The event's details: per axis a number or null in N·m/deg, the damping per axis, and the
+  // reason beside a null.
+  const auto number = [](const json& in, const std::string& name) -> std::optional<double> {
+    if (in.is_object() && in.contains(name) && in[name].is_number()) return in[name].get<double>();
+    return std::nullopt;
+  };
+  const json none = json::object();
+  const json& damping = k.is_object() ? k.value("damping_N_m_s_per_deg", none) : none;
+  const json& reasons = k.is_object() ? k.value("reasons", none) : none;
+  std::array<IdentifiedAxis, kTrunkAxisCount> out;
+  for (std::size_t a = 0; a < kTrunkAxisCount; ++a) {
+    IdentifiedAxis& axis = out[a];
+    axis.name = std::string{axis_name(kTrunkAxes[a])};
+    axis.stiffness_N_m_per_deg = number(k, axis.name);
+    axis.damping_N_m_s_per_deg = number(damping, axis.name);
+    if (!axis.stiffness_N_m_per_deg)
+      axis.reason =
+          reasons.is_object() && reasons.contains(axis.name) && reasons[axis.name].is_string()
+              ? reasons[axis.name].get<std::string>()
+              : "no figure";
+  }
+  return out;
+}
+
 std::string_view reach_source_name(ReachSource source) {
   switch (source) {
     case ReachSource::trunk:
@@ -557,22 +582,11 @@ std::string clinical_text(const ClinicalSummary& s) {
   line(fmt::format("  force holds {} ({:.1f} s in all), abandoned movements {}", s.force_holds,
                    s.force_hold_s, s.abandoned_movements));
   if (s.identified_stiffness.is_object()) {
-    // The event's details (app/session_sink.cpp): a number or null per axis, the reason beside a
-    // null, in N·m/deg.
-    const nlohmann::json& k = s.identified_stiffness;
-    const nlohmann::json& reasons = k.value("reasons", nlohmann::json::object());
     std::string text = "  identified stiffness (eq. 5):";
-    for (const TrunkAxis axis : kTrunkAxes) {
-      const std::string name{axis_name(axis)};
-      if (k.contains(name) && k[name].is_number())
-        text += fmt::format(" {} {:.3f} N·m/deg;", name, k[name].get<double>());
-      else
-        text +=
-            fmt::format(" {} none ({});", name,
-                        reasons.is_object() && reasons.contains(name) && reasons[name].is_string()
-                            ? reasons[name].get<std::string>()
-                            : "no figure");
-    }
+    for (const IdentifiedAxis& a : identified_axes(s.identified_stiffness))
+      text += a.stiffness_N_m_per_deg
+                  ? fmt::format(" {} {:.3f} N·m/deg;", a.name, *a.stiffness_N_m_per_deg)
+                  : fmt::format(" {} none ({});", a.name, a.reason);
     text.pop_back();
     line(text);
   } else if (!s.identified_stiffness.is_null()) {

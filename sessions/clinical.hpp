@@ -82,6 +82,17 @@ struct MovementFigures {
   std::vector<double> achieved_deg;  ///< per repetition, the farthest it went (as reached_by)
 };
 
+/// One trunk axis of the eq. 5 identification as the session's last stiffness_identified event
+/// gave it (details written by app/session_sink.cpp): a figure, or the reason there is none.
+struct IdentifiedAxis {
+  std::string name;                             ///< "flexion", "side_flexion", "rotation"
+  std::optional<double> stiffness_N_m_per_deg;  ///< null: not identified
+  std::optional<double> damping_N_m_s_per_deg;
+  std::string reason;  ///< why not, when not ("not excited: …")
+};
+/// The three axes of ClinicalSummary::identified_stiffness; an unknown shape reads as no figure.
+std::array<IdentifiedAxis, kTrunkAxisCount> identified_axes(const nlohmann::json& stiffness);
+
 /// A supervisor's or operator's event, in plain words.
 struct ClinicalEvent {
   double t_s = 0.0;

@@ -28,6 +28,23 @@ std::string_view reached_words(ReachSource by) {
   return by == ReachSource::orthosis ? "orthosis's column (measured)" : "patient's trunk";
 }
 
+/// An axis name as words: "side_flexion" → "side flexion".
+std::string axis_words(std::string name) {
+  std::replace(name.begin(), name.end(), '_', ' ');
+  return name;
+}
+
+/// A session's identified stiffness on one line of a table: "flexion 0.221, rotation 0.140".
+std::string stiffness_words(const nlohmann::json& stiffness) {
+  if (!stiffness.is_object()) return "-";
+  std::string out;
+  for (const IdentifiedAxis& a : identified_axes(stiffness))
+    if (a.stiffness_N_m_per_deg)
+      out += fmt::format("{}{} {:.3f}", out.empty() ? "" : ", ", axis_words(a.name),
+                         *a.stiffness_N_m_per_deg);
+  return out.empty() ? "-" : out;
+}
+
 /// A number for gnuplot's data files; "?" is declared missing.
 std::string datum(double v) {
   return std::isfinite(v) ? fmt::format("{:.6g}", v) : "?";
@@ -506,13 +523,17 @@ Status session_html(const Session& session, const Metrics& x, const ClinicalSumm
     add("<p class=\"note\" data-key=\"stiffness\">Not identified in this session (this dorsa's "
         "supervisor recorded none).</p>\n");
   } else if (c.identified_stiffness.is_object()) {
-    add("<table id=\"stiffness\">");
-    for (const auto& [key, value] : c.identified_stiffness.items())
-      add(fmt::format("<tr><td>{}</td><td class=\"num\" data-key=\"stiffness-{}\">{}</td></tr>",
-                      html_escape(key), html_escape(key),
-                      html_escape(value.is_number() ? fmt::format("{:.4g}", value.get<double>())
-                                                    : value.dump())));
-    add("</table>\n");
+    add("<table id=\"stiffness\"><tr><th>Axis</th><th class=\"num\">Stiffness "
+        "(N&middot;m/&deg;)</th><th class=\"num\">Damping (N&middot;m&middot;s/&deg;)</th>"
+        "<th>Note</th></tr>\n");
+    for (const IdentifiedAxis& a : identified_axes(c.identified_stiffness))
+      add(
+          fmt::format("<tr><td>{}</td><td class=\"num\" data-key=\"stiffness-{}\">{}</td><td "
+                      "class=\"num\">{}</td><td>{}</td></tr>\n",
+                      html_escape(axis_words(a.name)), a.name, fixed(a.stiffness_N_m_per_deg, 3),
+                      fixed(a.damping_N_m_s_per_deg, 4), html_escape(a.reason)));
+    add("</table>\n<p class=\"note\">Identified from the session's own motion and pad forces "
+        "(eq. 5 of the paper); an axis the therapy did not move far enough has no figure.</p>\n");
   } else {
     add("<p data-key=\"stiffness\">" + html_escape(c.identified_stiffness.dump()) + "</p>\n");
   }
@@ -746,8 +767,7 @@ Status progress_html(const PatientDisplay& patient, const std::vector<ProgressEn
         "<td class=\"num\" data-key=\"force-{}\">{}</td><td class=\"num\">{}</td><td "
         "class=\"num\">{}</td><td>{}</td><td class=\"num\">{}</td></tr>\n",
         k, r.range ? fixed(r.range->max_force_N, 1) : "n/a", r.force_holds, r.abandoned,
-        r.identified_stiffness.is_null() ? "-" : html_escape(r.identified_stiffness.dump()),
-        fixed(r.rms_error_deg, 3));
+        html_escape(stiffness_words(r.identified_stiffness)), fixed(r.rms_error_deg, 3));
   }
   b += "</table>\n<p class=\"note\">Range: the farthest the patient's trunk went each way in "
        "simulation, or the orthosis's column as its sensors measured it on the orthosis (n/a where "

@@ -160,6 +160,15 @@ class PatientsAndReports : public ::testing::Test {
     if (ticks > 490) {
       recorder->event(4.4, "force_hold", "pad 3 (abdomen left) at 41.5 N, limit 40 N");
       recorder->event(4.9, "force_release", "pad forces back within limits");
+      // The eq. 5 figures as app/session_sink.cpp writes them: flexion identified, the others
+      // with their reasons.
+      recorder->event(
+          4.95, "stiffness_identified", "flexion 0.221 N·m/deg, side_flexion none, rotation none",
+          R"({"flexion": 0.2209, "side_flexion": null, "rotation": null, "unit": "N·m/deg",
+              "reasons": {"side_flexion": "not excited: side_flexion spanned 0.0 deg",
+                          "rotation": "not excited: rotation spanned 0.0 deg"},
+              "damping_N_m_s_per_deg": {"flexion": 0.0066, "side_flexion": null,
+                                        "rotation": null}})");
     }
     const sessions::Status finished = recorder->finish(sessions::SessionEnd{outcome});
     EXPECT_TRUE(finished.ok()) << finished.error;
@@ -332,6 +341,11 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   EXPECT_NE(page.find("Reached per repetition"), std::string::npos);
   EXPECT_NE(page.find("27.0, 24.0"), std::string::npos);
   EXPECT_NE(page.find("Paused: a pad pressed harder than its limit"), std::string::npos);
+  EXPECT_EQ(keyed(page, "stiffness-flexion"), "0.221");
+  EXPECT_EQ(keyed(page, "stiffness-rotation"), "n/a");
+  EXPECT_NE(page.find("not excited: rotation spanned 0.0 deg"), std::string::npos);
+  for (const std::string raw : {"{&quot;", "{\"rotation", "{\"flexion", "\"reasons\""})
+    EXPECT_EQ(page.find(raw), std::string::npos) << "raw JSON on a clinician's page: " << raw;
   // Self-contained: inline SVG plots drawn by gnuplot, nothing to fetch.
   EXPECT_GE(std::count(page.begin(), page.end(), '<'), 100);
   EXPECT_NE(page.find("<svg"), std::string::npos);
@@ -382,6 +396,7 @@ TEST_F(PatientsAndReports, HtmlReportOfAKnownSessionRendersItsFigures) {
   EXPECT_EQ(keyed(dom.out, "reached-flexion"), "27.0");
   EXPECT_EQ(keyed(dom.out, "reps-0"), "2 / 2");
   EXPECT_EQ(keyed(dom.out, "force-3"), "42.5");
+  EXPECT_EQ(keyed(dom.out, "stiffness-flexion"), "0.221");
   EXPECT_NE(dom.out.find("<svg"), std::string::npos);
   // A screenshot for a person to look at (kept in the build folder).
   const fs::path shot = fs::path{DORSA_BINARY_DIR} / "report-screenshot.png";
