@@ -10,6 +10,7 @@
 
 #include "app/command.hpp"
 #include "app/exit_codes.hpp"
+#include "app/realtime_priority.hpp"
 #include "device/master/master_emulator.hpp"
 #include "device/serial/pseudo_terminal.hpp"
 #include "dsl/dsl.hpp"
@@ -123,6 +124,12 @@ Command add_master_sim_command(CLI::App& parent, const Context& context) {
                    "master-sim: listening on {} ({}), body {}, seed {}, protocol version {}\n",
                    options->link, pty->slave_path().string(), emulator.body, emulator.seed,
                    options->version)
+            << std::flush;
+        // The master is a microcontroller with its own clock: its emulation keeps time best at
+        // the real-time priority Dorsa's loop has too (docs/performance.md, the link).
+        out << (request_realtime_priority()
+                    ? "master-sim: real-time priority (SCHED_FIFO)\n"
+                    : "master-sim: no real-time priority granted; ticks may run late under load\n")
             << std::flush;
         const device::MasterEmulator::End end = (*master.value)->run(*pty, out);
         pty->unlink();

@@ -6,11 +6,10 @@
 #include <vector>
 
 #include <fmt/format.h>
-#include <pthread.h>
-#include <sched.h>
 
 #include "app/exit_codes.hpp"
 #include "app/inputs.hpp"
+#include "app/realtime_priority.hpp"
 #include "app/session_sink.hpp"
 #include "device/serial/serial_port.hpp"
 #include "dsl/text/closest_word.hpp"
@@ -322,14 +321,7 @@ engine::LoopResult PreparedRun::run(engine::OperatorCommands& commands,
   engine::LoopSettings settings;
   settings.realtime = realtime();
   settings.attach_check = !options_.free_orthosis;
-  if (settings.realtime) {
-    // Paced by the clock, the tick must win the CPU over anything else of ours (the console's
-    // drawing) and of the machine's: a real-time priority where the system grants one (root or
-    // CAP_SYS_NICE); otherwise the thread stays as it is, and the pace statistics say how it went.
-    sched_param priority{};
-    priority.sched_priority = std::min(50, sched_get_priority_max(SCHED_FIFO));
-    realtime_priority_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &priority) == 0;
-  }
+  if (settings.realtime) realtime_priority_ = request_realtime_priority();  // over the drawing
   if (device_) return device_->run(sink, commands, settings);
   return simulation_->run(sink, commands, settings);
 }
