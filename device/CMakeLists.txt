@@ -9,7 +9,9 @@ target_include_directories(dorsa_device_codec PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dorsa_device_codec PUBLIC dorsa_plan PRIVATE dorsa_warnings)
 
 if(NOT DORSA_FUZZ)
+  find_package(Threads REQUIRED)
   add_library(dorsa_device STATIC
+    serial/receive_thread.cpp
     serial/serial_port.cpp
     serial/pseudo_terminal.cpp
     link/master_link.cpp
@@ -18,6 +20,6 @@ if(NOT DORSA_FUZZ)
   )
   target_include_directories(dorsa_device PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(dorsa_device
-    PUBLIC dorsa_device_codec dorsa_engine_loop
-    PRIVATE fmt::fmt util dorsa_warnings)
+    PUBLIC dorsa_device_codec dorsa_engine_loop Boost::headers
+    PRIVATE fmt::fmt util Threads::Threads dorsa_warnings)
 endif()

@@ -52,6 +52,7 @@ std::string PseudoTerminal::open(const std::filesystem::path& link,
 }
 
 PseudoTerminal::~PseudoTerminal() {
+  receiver_.reset();  // its thread reads master_ until it is joined
   unlink();
   ::close(slave_);
   ::close(master_);
@@ -65,13 +66,7 @@ void PseudoTerminal::unlink() {
 }
 
 std::ptrdiff_t PseudoTerminal::read_some(std::span<std::uint8_t> out) {
-  for (;;) {
-    const ssize_t n = ::read(master_, out.data(), out.size());
-    if (n >= 0) return n;
-    if (errno == EINTR) continue;
-    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EIO) return 0;
-    return -1;
-  }
+  return receiver_->read_some(out);
 }
 
 std::ptrdiff_t PseudoTerminal::write_some(std::span<const std::uint8_t> bytes) {

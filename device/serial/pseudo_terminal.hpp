@@ -10,6 +10,8 @@
 #include <span>
 #include <string>
 
+#include "device/serial/receive_thread.hpp"
+
 namespace dorsa::device {
 
 class PseudoTerminal {
@@ -22,7 +24,7 @@ class PseudoTerminal {
   PseudoTerminal(const PseudoTerminal&) = delete;
   PseudoTerminal& operator=(const PseudoTerminal&) = delete;
 
-  /// Non-blocking; as SerialPort's.
+  /// Non-blocking, no system call; as SerialPort's (never −1: a host may come back).
   std::ptrdiff_t read_some(std::span<std::uint8_t> out);
   std::ptrdiff_t write_some(std::span<const std::uint8_t> bytes);
   /// The baud rate the host set on its side (a pseudo-terminal carries it without using it).
@@ -39,12 +41,15 @@ class PseudoTerminal {
       : master_(master),
         slave_(slave),
         slave_path_(std::move(slave_path)),
-        link_(std::move(link)) {}
+        link_(std::move(link)),
+        receiver_(std::make_unique<ReceiveThread>(master, ReceiveThread::OnHangup::wait)) {}
   int master_;
   int slave_;  ///< kept open so the master side never reads EIO between two hosts
   std::filesystem::path slave_path_;
   std::filesystem::path link_;
   bool linked_ = true;
+  std::unique_ptr<ReceiveThread> receiver_;  ///< the only reader of master_ (the emulator's tick
+                                             ///< is real-time too)
 };
 
 }  // namespace dorsa::device

@@ -5,7 +5,6 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
-#include <poll.h>
 #include <sys/file.h>
 #include <sys/ioctl.h>
 #include <sys/stat.h>
@@ -104,24 +103,13 @@ PortStatus SerialPort::open(const std::filesystem::path& path, std::uint32_t bau
 }
 
 SerialPort::~SerialPort() {
+  receiver_.reset();  // its thread reads fd_ until it is joined
   ::ioctl(fd_, TIOCNXCL);
   ::close(fd_);
 }
 
 std::ptrdiff_t SerialPort::read_some(std::span<std::uint8_t> out) {
-  for (;;) {
-    const ssize_t n = ::read(fd_, out.data(), out.size());
-    if (n > 0) return n;
-    if (n == 0) {
-      // VMIN = VTIME = 0 reads 0 both when nothing is there and when the far end hung up
-      // (a closed pseudo-terminal, a pulled USB adapter): poll tells them apart.
-      pollfd p{fd_, POLLIN, 0};
-      return ::poll(&p, 1, 0) > 0 && (p.revents & (POLLHUP | POLLERR)) != 0 ? -1 : 0;
-    }
-    if (errno == EINTR) continue;
-    if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
-    return -1;  // EIO: the far end hung up
-  }
+  return receiver_->read_some(out);
 }
 
 std::ptrdiff_t SerialPort::write_some(std::span<const std::uint8_t> bytes) {
@@ -135,8 +123,7 @@ std::ptrdiff_t SerialPort::write_some(std::span<const std::uint8_t> bytes) {
 }
 
 bool SerialPort::wait_readable(int timeout_ms) {
-  pollfd p{fd_, POLLIN, 0};
-  return ::poll(&p, 1, timeout_ms) > 0;
+  return receiver_->wait_readable(timeout_ms);
 }
 
 }  // namespace dorsa::device

@@ -10,6 +10,8 @@
 #include <span>
 #include <string>
 
+#include "device/serial/receive_thread.hpp"
+
 namespace dorsa::device {
 
 enum class PortError : std::uint8_t {
@@ -38,8 +40,9 @@ class SerialPort {
   SerialPort(const SerialPort&) = delete;
   SerialPort& operator=(const SerialPort&) = delete;
 
-  /// What is there to read, without waiting: bytes read, 0 when none, −1 when the line is gone
-  /// (the far end closed a pseudo-terminal, a USB adapter was pulled).
+  /// What is there to read, without waiting and without a system call (a ReceiveThread reads
+  /// the line): bytes read, 0 when none, −1 when the line is gone (the far end closed a
+  /// pseudo-terminal, a USB adapter was pulled).
   std::ptrdiff_t read_some(std::span<std::uint8_t> out);
   /// Writes what the line takes now: bytes written (maybe fewer), −1 when the line is gone.
   std::ptrdiff_t write_some(std::span<const std::uint8_t> bytes);
@@ -51,10 +54,14 @@ class SerialPort {
 
  private:
   SerialPort(int fd, std::filesystem::path path, std::uint32_t baud)
-      : fd_(fd), path_(std::move(path)), baud_(baud) {}
+      : fd_(fd),
+        path_(std::move(path)),
+        baud_(baud),
+        receiver_(std::make_unique<ReceiveThread>(fd, ReceiveThread::OnHangup::line_gone)) {}
   int fd_;
   std::filesystem::path path_;
   std::uint32_t baud_;
+  std::unique_ptr<ReceiveThread> receiver_;  ///< the only reader of fd_
 };
 
 /// termios speed for a baud rate, or 0 when it is not a standard one.

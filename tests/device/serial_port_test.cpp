@@ -139,9 +139,23 @@ TEST(SerialPort, FarEndGoneReadsAsLineGone) {
   ASSERT_EQ(PseudoTerminal::open(link, pty), "");
   std::unique_ptr<SerialPort> port;
   ASSERT_TRUE(SerialPort::open(link, 115200, port).ok());
+  // What the master sent before it went is all read first, then the line reads as gone.
+  const std::array<std::uint8_t, 5> last{1, 2, 3, 4, 5};
+  ASSERT_EQ(pty->write_some(last), 5);
   pty.reset();  // the master side closes: a pulled cable on a USB adapter looks the same
   std::array<std::uint8_t, 16> buf{};
-  EXPECT_EQ(port->read_some(buf), -1);
+  std::size_t got = 0;
+  std::ptrdiff_t r = 0;
+  // The port's reader thread sees the hangup within its poll period (20 ms).
+  for (int tries = 0; tries < 200 && r >= 0; ++tries) {
+    port->wait_readable(10);
+    r = port->read_some({buf.data() + got, buf.size() - got});
+    if (r > 0) got += static_cast<std::size_t>(r);
+  }
+  EXPECT_EQ(got, 5u);
+  EXPECT_TRUE(std::equal(last.begin(), last.end(), buf.begin()));
+  EXPECT_EQ(r, -1);
+  EXPECT_EQ(port->read_some(buf), -1) << "gone stays gone";
 }
 
 }  // namespace
