@@ -552,7 +552,13 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.pad_shear_x_N = frame.pad_shear_x_N;
     tick.pad_shear_y_N = frame.pad_shear_y_N;
     tick.patient_valid = sequence.powered();  // τ_r formed this tick (eq. 5's data)
-    if (tick.patient_valid) tick.patient_N_m = terms.patient_N_m;
+    // Eq. 5's data: τ_r of the full tared reading where the cells read shear (docs/force.md).
+    if (tick.patient_valid)
+      tick.patient_N_m =
+          frame.pad_shear_sensed
+              ? patient_with_shear_N_m(terms, supervisor.interaction_shear_x_N(frame),
+                                       supervisor.interaction_shear_y_N(frame))
+              : terms.patient_N_m;
     tick.planned = reference.posture;
     tick.yield = {yield.state().offset_deg[0], yield.state().offset_deg[1],
                   yield.state().offset_deg[2]};

@@ -50,22 +50,25 @@ void NominalOrthosisModel::evaluate(const JointVector& angle_deg, const JointVec
     out.bias_N_m[i] = d->qfrc_bias[dof] - d->qfrc_passive[dof];
     out.patient_N_m[i] = 0.0;
   }
-  out.pad_torque_arm_m.setZero();
+  // Every pad's arms, whatever it reads: a tared normal channel reads exactly 0 whenever its ADC
+  // sits on the tare's count, while the shear channels may not.
   for (std::size_t p = 0; p < kPadCount; ++p) {
-    if (pad_force_N[p] == 0.0) continue;
     mj_jacSite(m, d, jacobian_.data(), nullptr, layout_.pad_sites[p]);
-    // row-major: the z axis is column 2; the torque per newton of reading, −J_padᵀ s_pad
+    // Row-major: the site's axes are columns 0 (x), 1 (y), 2 (z, the normal into the body).
+    // The torque per newton of each channel's reading, −J_padᵀ a for its axis a (eq. 1).
     const mjtNum* frame = d->site_xmat + 9 * layout_.pad_normal_sites[p];
-    const double sx = -frame[2];
-    const double sy = -frame[5];
-    const double sz = -frame[8];
     const int nv = m->nv;
     const auto column = static_cast<Eigen::Index>(p);
+    const auto arm = [&](int dof, int axis) {
+      return -(jacobian_[dof] * frame[axis] + jacobian_[nv + dof] * frame[3 + axis] +
+               jacobian_[2 * nv + dof] * frame[6 + axis]);
+    };
     for (std::size_t j = 0; j < kJointCount; ++j) {
       const int dof = layout_.joints[j].dof;
       const auto i = static_cast<Eigen::Index>(j);
-      out.pad_torque_arm_m(i, column) =
-          jacobian_[dof] * sx + jacobian_[nv + dof] * sy + jacobian_[2 * nv + dof] * sz;
+      out.pad_torque_arm_m(i, column) = arm(dof, 2);
+      out.pad_shear_x_arm_m(i, column) = arm(dof, 0);
+      out.pad_shear_y_arm_m(i, column) = arm(dof, 1);
       out.patient_N_m[i] += out.pad_torque_arm_m(i, column) * pad_force_N[p];
     }
   }

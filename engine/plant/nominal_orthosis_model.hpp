@@ -26,8 +26,9 @@ namespace dorsa::engine {
 ///    body (the body pushes the pad back along −s), s_pad the sensor's axis from the pad into the
 ///    body: the skin's normal under the pad as the orthosis knows it (the z axis of the
 ///    pad_normal_ site on the arm's mount, orthosis_layout.hpp); J_pad the pad point's
-///    translational Jacobian. The sensors measure only the normal component: a shear force at a
-///    pad is not compensated.
+///    translational Jacobian. Only the normal component: a shear force at a pad is not
+///    compensated (docs/force.md). The shear channels' arms, along the same site's x and y
+///    axes, are in pad_shear_x_arm_m / pad_shear_y_arm_m for eq. 5's identification.
 /// Not thread-safe: evaluate() works in its own scratch mjData (one model per control loop).
 class NominalOrthosisModel final : public NominalModel {
  public:

@@ -241,6 +241,22 @@ PadForces SafetySupervisor::interaction_magnitude_N(const SensorFrame& frame) co
   return f;
 }
 
+PadForces SafetySupervisor::interaction_shear_x_N(const SensorFrame& frame) const {
+  PadForces f{};
+  if (frame.pad_shear_sensed)
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      f[p] = frame.pad_shear_x_N[p] - tare_shear_x_N_[p];
+  return f;
+}
+
+PadForces SafetySupervisor::interaction_shear_y_N(const SensorFrame& frame) const {
+  PadForces f{};
+  if (frame.pad_shear_sensed)
+    for (std::size_t p = 0; p < kPadCount; ++p)
+      f[p] = frame.pad_shear_y_N[p] - tare_shear_y_N_[p];
+  return f;
+}
+
 void SafetySupervisor::restart() {
   holding_ = false;
   hold_elapsed_s_ = 0.0;

@@ -172,6 +172,10 @@ class SafetySupervisor {
   /// each tared, where the cells read shear (three-axis); else |normal| alone, which under-reads
   /// whatever shear there is (docs/force.md). What the force and ceiling rules limit.
   PadForces interaction_magnitude_N(const SensorFrame& frame) const;
+  /// The tared shear channels of three-axis cells along each cell's x and y axes (zero where
+  /// the cells read the normal only).
+  PadForces interaction_shear_x_N(const SensorFrame& frame) const;
+  PadForces interaction_shear_y_N(const SensorFrame& frame) const;
 
   /// After an operator's restart: timers, speed history and the force hold start afresh.
   void restart();

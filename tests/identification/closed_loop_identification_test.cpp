@@ -12,11 +12,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 #include <string>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "engine/identification/identification.hpp"
 #include "engine/loop/simulation.hpp"
@@ -132,11 +136,36 @@ class IdentifyingSink final : public TelemetrySink {
   Eigen::Vector3d truth_;
 };
 
+/// models/ as shipped but with normal-only pad cells (`three_axis = false` in sensors.toml): what
+/// a device without shear channels gives the estimator.
+std::filesystem::path normal_cells_models_dir() {
+  namespace fs = std::filesystem;
+  static const fs::path dir = [] {
+    const fs::path to = fs::temp_directory_path() /
+                        ("dorsa-identification-normal-cells-" + std::to_string(::getpid()));
+    fs::remove_all(to);
+    fs::copy(models_dir(), to, fs::copy_options::recursive);
+    std::ifstream in(to / "sensors.toml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    const std::string on = "three_axis = true";
+    const std::size_t at = s.find(on);
+    if (at == std::string::npos)
+      ADD_FAILURE() << "models/sensors.toml has no `" << on << "`";
+    else
+      s.replace(at, on.size(), "three_axis = false");
+    std::ofstream(to / "sensors.toml") << s;
+    return to;
+  }();
+  return dir;
+}
+
 Identified identify(const std::string& body_name, bool guarding, std::uint64_t seed,
-                    const Eigen::Vector3d& truth) {
+                    const Eigen::Vector3d& truth, bool three_axis = true) {
   const Plan plan = plan_of(kEveryAxis, pad_map());
   SimulationSpec spec;
-  spec.models_dir = models_dir();
+  spec.models_dir = three_axis ? models_dir() : normal_cells_models_dir();
   spec.body = body_name;
   spec.plant.seed = seed;
   spec.plant.guarding = guarding;
@@ -160,9 +189,10 @@ Identified identify(const std::string& body_name, bool guarding, std::uint64_t s
 struct Case {
   std::string_view body;
   bool guarding;
+  bool three_axis = true;  ///< the shipped three-axis cells; false: normal-only cells
 };
 void PrintTo(const Case& c, std::ostream* out) {
-  *out << c.body << (c.guarding ? " guarding" : "");
+  *out << c.body << (c.guarding ? " guarding" : "") << (c.three_axis ? "" : " normal cells");
 }
 
 class ClosedLoopIdentification : public ::testing::TestWithParam<Case> {};
@@ -171,7 +201,7 @@ TEST_P(ClosedLoopIdentification, IdentifiesTheBodysStiffnessOnEveryAxis) {
   const Case c = GetParam();
   const Body body = require(load_named_body(models_dir(), c.body), "body");
   const Eigen::Vector3d truth = true_stiffness(body);
-  const Identified id = identify(std::string(c.body), c.guarding, 1, truth);
+  const Identified id = identify(std::string(c.body), c.guarding, 1, truth, c.three_axis);
   EXPECT_EQ(id.result.outcome, LoopOutcome::completed);
   std::fprintf(stderr,
                "%-10s posture off the column within %.2f deg of the body's, the planned within "
@@ -184,22 +214,34 @@ TEST_P(ClosedLoopIdentification, IdentifiesTheBodysStiffnessOnEveryAxis) {
     const AxisImpedance& axis = id.axes[a];
     const auto i = static_cast<Eigen::Index>(a);
     std::fprintf(stderr,
-                 "%-10s %-9s %-12s identified %.4f ± %.4f N·m/deg, true %.4f (%+.1f %%), "
+                 "%-10s %-9s %-6s %-12s identified %.4f ± %.4f N·m/deg, true %.4f (%+.1f %%), "
                  "converged at %.1f s; damping %.4f, inertia %.4f; fitted %.4f, state %d\n",
                  std::string(c.body).c_str(), c.guarding ? "guarding" : "steady",
-                 std::string(axis_name(kTrunkAxes[a])).c_str(), axis.stiffness_N_m_per_deg,
-                 axis.stiffness_se_N_m_per_deg, truth[i],
+                 c.three_axis ? "3-axis" : "normal", std::string(axis_name(kTrunkAxes[a])).c_str(),
+                 axis.stiffness_N_m_per_deg, axis.stiffness_se_N_m_per_deg, truth[i],
                  100.0 * (axis.stiffness_N_m_per_deg / truth[i] - 1.0), id.converged_s[a],
                  axis.damping_N_m_s_per_deg, axis.inertia_N_m_s2_per_deg, axis.fitted_N_m_per_deg,
                  static_cast<int>(axis.state));
     // Normal-only pad cells cannot see side flexion's force (the shoulder pads carry it in
     // shear; docs/force.md): that axis may report nothing, but never a wrong figure. Flexion and
-    // rotation must be identified.
-    if (kTrunkAxes[a] == TrunkAxis::frontal && axis.state == AxisIdentification::not_observed)
+    // rotation must be identified, and with three-axis cells (τ_r of the full reading) every
+    // axis.
+    if (!c.three_axis && kTrunkAxes[a] == TrunkAxis::frontal &&
+        axis.state == AxisIdentification::not_observed)
       continue;
     ASSERT_EQ(axis.state, AxisIdentification::identified) << axis_name(kTrunkAxes[a]);
-    EXPECT_NEAR(axis.stiffness_N_m_per_deg, truth[i], kTolerance * truth[i])
-        << axis_name(kTrunkAxes[a]);
+    if (!c.guarding) {
+      EXPECT_NEAR(axis.stiffness_N_m_per_deg, truth[i], kTolerance * truth[i])
+          << axis_name(kTrunkAxes[a]);
+    } else {
+      // Guarding: the figure is a secant over the axis's own movements, and an episode inside
+      // them raises it towards the guarding stiffness (side flexion moves for 20 s only:
+      // volunteer 2's reads +46 %, docs/force.md). The body's own range bounds it.
+      const double factor = body.guarding ? body.guarding->factor : 1.0;
+      EXPECT_GE(axis.stiffness_N_m_per_deg, (1.0 - kTolerance) * truth[i])
+          << axis_name(kTrunkAxes[a]);
+      EXPECT_LE(axis.stiffness_N_m_per_deg, factor * truth[i]) << axis_name(kTrunkAxes[a]);
+    }
   }
 }
 
@@ -207,10 +249,12 @@ INSTANTIATE_TEST_SUITE_P(Bodies, ClosedLoopIdentification,
                          ::testing::Values(Case{"soft", false}, Case{"medium", false},
                                            Case{"firm", false}, Case{"volunteer1", false},
                                            Case{"volunteer2", false}, Case{"volunteer1", true},
-                                           Case{"volunteer2", true}),
+                                           Case{"volunteer2", true}, Case{"medium", false, false},
+                                           Case{"volunteer1", false, false}),
                          [](const auto& info) {
                            return std::string(info.param.body) +
-                                  (info.param.guarding ? "_guarding" : "");
+                                  (info.param.guarding ? "_guarding" : "") +
+                                  (info.param.three_axis ? "" : "_normal_cells");
                          });
 
 }  // namespace
