@@ -1,6 +1,7 @@
 // The real console in a real terminal: tmux runs `dorsa console`, send-keys types, capture-pane
 // reads the screen, as a physiotherapist would use it. Therapies are short and paced in real
 // time (the console always is), so each test takes seconds.
+#include <charconv>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -47,7 +48,10 @@ class Tmux {
   }
   int pane_pid() const {
     const std::string out = tmux({"display-message", "-p", "-t", "console", "#{pane_pid}"}).out;
-    return out.empty() ? -1 : std::stoi(out);
+    // While the pane goes, tmux may answer with nothing or with words: only a number is a pid.
+    int pid = -1;
+    const auto [end, error] = std::from_chars(out.data(), out.data() + out.size(), pid);
+    return error == std::errc{} && pid > 0 ? pid : -1;
   }
   void kill_session() const { tmux({"kill-session", "-t", "console"}); }
 
