@@ -81,6 +81,12 @@ constexpr std::array kClinicalWording{
                     false},
     ClinicalWording{EventKind::interrupted,
                     "The session was cut off (dorsa ended without closing it)", false},
+    ClinicalWording{EventKind::start_ramp,
+                    "Before the first movement the orthosis was brought gently from where it "
+                    "stood to the therapy's start",
+                    false},
+    ClinicalWording{EventKind::start_refused,
+                    "Not started: the orthosis stood too far from the therapy's start", true},
     ClinicalWording{EventKind::records_dropped,
                     "Some telemetry was not recorded (the disk fell behind)", false},
 };

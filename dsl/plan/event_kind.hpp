@@ -39,6 +39,8 @@ enum class EventKind : std::uint8_t {
   movement_abandoned,
   returned_to_neutral,
   hangup,
+  start_ramp,
+  start_refused,
 };
 
 struct EventKindInfo {
@@ -100,6 +102,12 @@ inline constexpr std::array kEventKinds{
     // loop's own `stop` for it comes first in the log.
     EventKindInfo{EventKind::hangup, "hangup", true,
                   "the console's terminal closed during the therapy (SIGHUP): a protective stop"},
+    EventKindInfo{EventKind::start_ramp, "start_ramp", false,
+                  "the orthosis was off the plan's start: the reference ramps from the measured "
+                  "posture to the start before the plan clock runs"},
+    EventKindInfo{EventKind::start_refused, "start_refused", true,
+                  "the orthosis was too far from the plan's start (or outside a joint's range) to "
+                  "ramp there: the therapy does not start"},
 };
 static_assert(is_enum_table(kEventKinds), "kEventKinds: one row per EventKind, in order");
 

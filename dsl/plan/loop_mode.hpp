@@ -19,7 +19,8 @@ enum class LoopMode : std::int32_t {
   stopped = 3,
   restarting = 4,
   yielding = 5,
-  returning = 6
+  returning = 6,
+  starting = 7
 };
 
 struct LoopModeInfo {
@@ -45,6 +46,9 @@ inline constexpr std::array kLoopModes{
     LoopModeInfo{LoopMode::returning, "returning",
                  "an abandoned movement: the orthosis returns to neutral along a minimum-jerk "
                  "profile"},
+    LoopModeInfo{LoopMode::starting, "starting",
+                 "before the plan: ramping from the measured posture to the plan's start "
+                 "(docs/safety.md)"},
 };
 static_assert(is_enum_table(kLoopModes), "kLoopModes: one row per LoopMode, in order");
 

@@ -50,8 +50,8 @@ inline constexpr std::array kOutcomes{
     OutcomeInfo{Outcome::link_lost, "link_lost", 6, true,
                 "the link to the orthosis's master controller fell silent past its watchdog"},
     OutcomeInfo{Outcome::refused, "refused", 7, true,
-                "the attach check refused to start: a pad's contact force is outside its window; "
-                "nothing moved"},
+                "refused to start: the attach check (a pad's contact force outside its window), or "
+                "the orthosis too far from the plan's start to ramp there; nothing moved"},
 };
 static_assert(is_enum_table(kOutcomes), "kOutcomes: one row per Outcome, in order");
 

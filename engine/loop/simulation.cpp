@@ -111,7 +111,11 @@ LoopResult Simulation::run(TelemetrySink& sink, OperatorCommands& commands,
   const LoopParts parts{plan_,        references_, *plant_, plant_.get(), plant_->nominal_model(),
                         controllers_, supervisor,  sink,    commands,     map_,
                         &force_};
-  return run_therapy(parts, settings);
+  // An initial error is there to start the controllers off their reference (bounded below the
+  // tracking rule, so safe without a ramp): a start ramp would take it away.
+  LoopSettings run = settings;
+  if (spec_.initial_error_deg > 0.0) run.start_ramp = false;
+  return run_therapy(parts, run);
 }
 
 }  // namespace dorsa::engine

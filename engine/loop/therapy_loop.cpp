@@ -12,6 +12,7 @@
 #include "engine/force/return_to_neutral.hpp"
 #include "engine/loop/plan_clock.hpp"
 #include "engine/safety/restart_ramp.hpp"
+#include "engine/safety/start_ramp.hpp"
 #include "engine/safety/stop_sequence.hpp"
 #include "engine/trajectory/posture_jacobian.hpp"
 
@@ -60,6 +61,8 @@ std::optional<std::size_t> next_from_neutral(const Plan& plan, std::size_t after
   }
   return std::nullopt;
 }
+
+constexpr std::array<std::string_view, 3> kTrunkAxisNames{"flexion", "side flexion", "rotation"};
 
 double posture_distance_deg(const TrunkPosture& a, const TrunkPosture& b) {
   return std::max({std::abs(a.flexion_deg - b.flexion_deg),
@@ -130,7 +133,11 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
                    message("{} segments, {:.1f} s, T = {} s, {}", plan.segments.size(),
                            parts.references.duration_s(), T,
                            settings.realtime ? "real time" : "as fast as possible"));
-  supervisor.set_planned_joint_speeds(planned_peak_speeds(parts.references, T));
+  const JointVector planned_peak_deg_s = planned_peak_speeds(parts.references, T);
+  supervisor.set_planned_joint_speeds(planned_peak_deg_s);
+  bool starting = false;       // on the start ramp (start_ramp.hpp): the plan clock waits
+  bool on_start_path = false;  // … along the map (the return to neutral's path), not in joints
+  ReturnToNeutral start_path;
 
   // The attach check (§2.1): before anything moves, every pad must press on the body.
   {
@@ -156,13 +163,112 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       parts.sink.event(0.0, LoopEventKind::attach,
                        "attach check skipped: the free orthosis, by the engineer's option");
     }
+
+    // The start ramp: from where the orthosis IS to the plan's first reference, before the
+    // plan clock runs; a posture too far to ramp is refused before anything moves.
+    if (settings.start_ramp) {
+      parts.references.at(clock.plan_time_s(), cursor, reference);
+      const Segment* first_segment = plan.segments.empty() ? nullptr : &plan.segments.front();
+      const SupervisedMachine& machine = supervisor.machine();
+      // The trunk's rates (and posture) from the column's: the supervisor's, or, for one that
+      // was given only the joints' ranges (a device), the same inverse of the map's column rows.
+      const Eigen::Matrix<double, 3, 5> trunk_from_column =
+          machine.trunk_from_column.isZero() && parts.map != nullptr
+              ? supervised_machine(*parts.map, JointVector::Zero()).trunk_from_column
+              : machine.trunk_from_column;
+      // Along the map where there is one and the plan starts at neutral (every checked therapy
+      // does): the posture from the column's readings (linear rows: exact), and the joints'
+      // off-map part, which fades along the path.
+      const TrunkPosture start_posture =
+          first_segment != nullptr ? first_segment->from : TrunkPosture{};
+      const bool along_map = parts.map != nullptr && !trunk_from_column.isZero() &&
+                             posture_distance_deg(start_posture, TrunkPosture{}) < 1e-9;
+      TrunkPosture measured_posture;
+      double off_map_deg = 0.0;
+      Eigen::Index off_map_joint = 0;
+      if (along_map) {
+        const Eigen::Matrix<double, 3, 1> trunk =
+            trunk_from_column * first.angle_deg.tail<kColumnJointCount>();
+        measured_posture = {trunk[0], trunk[1], trunk[2]};
+        // Beyond the bound it is refused anyway: the map is not asked about such a posture.
+        if (posture_distance_deg(measured_posture, start_posture) <= safety.start_ramp_max_deg)
+          off_map_deg = (first.angle_deg - parts.map->joints_deg(measured_posture))
+                            .cwiseAbs()
+                            .maxCoeff(&off_map_joint);
+      }
+      const StartRampInput input{first.angle_deg,
+                                 reference.position_deg,
+                                 machine.range,
+                                 planned_peak_deg_s,
+                                 trunk_from_column,
+                                 first_segment != nullptr ? first_segment->speed_limit_deg_s : 0.0,
+                                 along_map ? &measured_posture : nullptr,
+                                 start_posture,
+                                 off_map_deg,
+                                 static_cast<std::size_t>(off_map_joint)};
+      const StartRampDecision start = decide_start_ramp(input, safety);
+      if (start.verdict == StartRampVerdict::outside_range ||
+          start.verdict == StartRampVerdict::too_far ||
+          start.verdict == StartRampVerdict::off_map) {
+        const JointLimit& range = machine.range[start.joint];
+        result.outcome = LoopOutcome::refused;
+        if (start.verdict == StartRampVerdict::too_far)
+          result.safety = {SafetyAction::fault, SafetyReason::start_too_far, start.axis,
+                           start.posture_distance_deg, safety.start_ramp_max_deg};
+        else if (start.verdict == StartRampVerdict::off_map)
+          result.safety = {SafetyAction::fault, SafetyReason::start_off_map, start.joint,
+                           start.distance_deg, safety.start_ramp_max_off_map_deg};
+        else
+          result.safety = {SafetyAction::fault, SafetyReason::joint_range, start.joint,
+                           start.distance_deg,
+                           start.distance_deg > range.max_deg ? range.max_deg : range.min_deg};
+        parts.plant.actuate(zero_duty);
+        parts.sink.event(
+            0.0, LoopEventKind::start_refused,
+            message("the therapy does not start: {}", describe(result.safety, details.buffer())));
+        return result;
+      }
+      if (start.verdict == StartRampVerdict::ramp) {
+        if (along_map)
+          start_path.begin(*parts.map, measured_posture, first.angle_deg, start.duration_s);
+        else
+          restart_ramp.begin(first.angle_deg, reference.position_deg, start.duration_s);
+        on_start_path = along_map;
+        on_ramp = true;
+        starting = true;
+        sequence.begin_on_ramp();
+        parts.sink.event_with_details(
+            0.0, LoopEventKind::start_ramp,
+            message("off the plan's start by up to {:.2f} deg ({}; trunk {:.1f} {:.1f} {:.1f} "
+                    "deg): {} to the start over {:.2f} s (set by {}{}{}), then the plan",
+                    start.distance_deg, kJointNames[start.joint], measured_posture.flexion_deg,
+                    measured_posture.side_flexion_deg, measured_posture.rotation_deg,
+                    along_map ? "along the map" : "in joint space", start.duration_s,
+                    start.at_minimum ? "restart_ramp_s"
+                    : start.trunk    ? "trunk "
+                                     : "",
+                    start.at_minimum ? ""
+                    : start.trunk    ? kTrunkAxisNames[start.limiting]
+                                     : kJointNames[start.limiting],
+                    start.at_minimum ? "" : "'s speed rule"),
+            details("{{\"distance_deg\": {:.3f}, \"joint\": \"{}\", \"duration_s\": {:.3f}, "
+                    "\"posture_deg\": [{:.2f}, {:.2f}, {:.2f}], \"off_map_deg\": {:.3f}}}",
+                    start.distance_deg, kJointNames[start.joint], start.duration_s,
+                    measured_posture.flexion_deg, measured_posture.side_flexion_deg,
+                    measured_posture.rotation_deg, off_map_deg));
+      }
+    }
   }
 
   JointVector ramp_velocity = JointVector::Zero();
   const auto sample_ramp = [&] {
     const double r = ramp_clock.rate();
-    restart_ramp.sample(ramp_clock.plan_time_s(), reference_deg, ramp_velocity,
+    if (on_start_path)
+      start_path.sample(ramp_clock.plan_time_s(), reference_deg, ramp_velocity,
                         reference_acceleration);
+    else
+      restart_ramp.sample(ramp_clock.plan_time_s(), reference_deg, ramp_velocity,
+                          reference_acceleration);
     reference_velocity = ramp_velocity * r;
     reference_acceleration =
         reference_acceleration * (r * r) + ramp_velocity * ramp_clock.rate_derivative_per_s();
@@ -195,8 +301,9 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     // The references at plan time, slowed by the clock's rate: θ̇*·r and θ̈*·r² + θ̇*·ṙ.
     parts.references.at(clock.plan_time_s(), cursor, reference);
     const double rate = clock.rate();
+    // On the start ramp the plan has not begun: no segment yet (its limits apply all the same).
     const std::int32_t segment =
-        reference.segment ? static_cast<std::int32_t>(*reference.segment) : -1;
+        reference.segment && !starting ? static_cast<std::int32_t>(*reference.segment) : -1;
     const Segment* current = reference.segment
                                  ? &plan.segments[*reference.segment]
                                  : (plan.segments.empty()        ? nullptr
@@ -352,7 +459,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
                           : returning ? back_clock.halted()
                                       : clock.halted(),
                           clock.plan_time_s() >= parts.references.end_s() || abandon_ends_plan,
-                          restart_ramp.done(ramp_clock.plan_time_s())});
+                          on_start_path ? start_path.done(ramp_clock.plan_time_s())
+                                        : restart_ramp.done(ramp_clock.plan_time_s())});
 
     if (out.transition) {
       const StopTransition& change = *out.transition;
@@ -412,7 +520,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
             message("restarted by the operator: from the measured posture to the "
                     "reference over {:.1f} s{}",
                     safety.restart_ramp_s, returning ? ", then on back to neutral" : ""));
-      } else if (change.to == SupervisorState::running && before == SupervisorState::restarting) {
+      } else if (change.to == SupervisorState::running && before == SupervisorState::restarting &&
+                 !starting) {
         parts.sink.event(t_s, LoopEventKind::resume,
                          returning ? "back on the return's path: the return to neutral resumes"
                                    : "back on the reference: the plan resumes");
@@ -441,6 +550,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
       // From where the orthosis is, never from where the reference had got to.
       ControllerSet::reset(state);
       supervisor.restart();
+      starting = false;  // a stop on the start ramp: the restart goes to the start as any other
+      on_start_path = false;
       force_holding = false;
       yield.reset();
       yielded = ForceYieldOutput{};
@@ -463,6 +574,8 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     }
     if (out.resume_plan) {
       on_ramp = false;
+      starting = false;
+      on_start_path = false;
       clock.set_ramp_s(settings.ramp_s);
     }
     if (sequence.state() == SupervisorState::running)
@@ -490,8 +603,10 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
         }
       }
     }
-    if (sequence.state() == SupervisorState::restarting)  // a pause holds a restart too
-      ramp_clock.set_running(!operator_paused);
+    // A pause holds a restart (and the start ramp) too, and so does a pad force over its limit:
+    // the ramp waits under power until the supervisor releases the hold (or stops).
+    if (sequence.state() == SupervisorState::restarting)
+      ramp_clock.set_running(!operator_paused && judged.action != SafetyAction::hold);
 
     if (sequence.powered()) {
       parts.plant.follow(JointReferences{reference_deg, reference_velocity,
@@ -532,8 +647,9 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     tick.t_s = t_s;
     tick.plan_time_s = clock.plan_time_s();
     tick.segment = segment;
-    tick.mode = !sequence.powered()                  ? LoopMode::stopped
-                : now == SupervisorState::restarting ? LoopMode::restarting
+    tick.mode = !sequence.powered() ? LoopMode::stopped
+                : now == SupervisorState::restarting
+                    ? (starting ? LoopMode::starting : LoopMode::restarting)
                 : now != SupervisorState::running    ? LoopMode::stopping
                 : returning                          ? LoopMode::returning
                 : (operator_paused || force_holding) ? LoopMode::paused
@@ -566,7 +682,7 @@ LoopResult run_therapy(const LoopParts& parts, const LoopSettings& settings) {
     parts.sink.record(tick);
 
     parts.plant.advance(T);
-    clock.advance(T);
+    if (!starting) clock.advance(T);  // the plan clock starts once the start ramp is done
     if (on_ramp) ramp_clock.advance(T);
     if (returning) back_clock.advance(T);
     pacer.end_of_work();

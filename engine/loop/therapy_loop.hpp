@@ -36,6 +36,10 @@ struct LoopSettings {
   /// The attach check before the first movement (every pad in the supervisor's window); false
   /// only for the free orthosis, by an engineer's explicit choice.
   bool attach_check = true;
+  /// The start ramp (engine/safety/start_ramp.hpp): an orthosis off the plan's start first ramps
+  /// there from its measured posture. False only where the start offset is the point of the run
+  /// (`--initial-error`, which exercises the controllers' convergence; docs/safety.md).
+  bool start_ramp = true;
 };
 
 /// The loop ends with one of the outcomes marked `from_loop` in dsl/plan/outcome.hpp (completed,

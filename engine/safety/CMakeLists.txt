@@ -1,6 +1,7 @@
 add_library(dorsa_engine_safety STATIC
   safety_supervisor.cpp
   safety_settings.cpp
+  start_ramp.cpp
   stop_sequence.cpp
 )
 target_include_directories(dorsa_engine_safety PUBLIC ${PROJECT_SOURCE_DIR})

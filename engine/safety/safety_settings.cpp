@@ -71,6 +71,18 @@ Result<SafetySettings> read(settings::SettingsFile file) {
              settings::real("protective_hold_s", s.protective_hold_s, Range::closed(0.0, 10.0), "s")
                  .optional(),
              settings::real("restart_ramp_s", s.restart_ramp_s, Range::closed(0.1, 30.0), "s")
+                 .optional(),
+             settings::real("start_ramp_tolerance_deg", s.start_ramp_tolerance_deg,
+                            Range::closed(0.05, 5.0), "deg")
+                 .optional(),
+             settings::real("start_ramp_max_deg", s.start_ramp_max_deg, Range::closed(0.5, 90.0),
+                            "deg")
+                 .optional(),
+             settings::real("start_ramp_max_off_map_deg", s.start_ramp_max_off_map_deg,
+                            Range::closed(0.1, 45.0), "deg")
+                 .optional(),
+             settings::real("start_ramp_speed_share", s.start_ramp_speed_share,
+                            Range::closed(0.05, 1.0))
                  .optional()})});
     if (file.ok() && s.force_resume_fraction >= s.force_hold_fraction) {
       if (const toml::node* resume = file.root().at_path("safety.force_resume_fraction").node())
@@ -99,6 +111,8 @@ Result<SafetySettings> read(settings::SettingsFile file) {
     };
     ordered("attach_min_N", s.attach_min_N, "attach_max_N", s.attach_max_N,
             "the attach window needs a width");
+    ordered("start_ramp_tolerance_deg", s.start_ramp_tolerance_deg, "start_ramp_max_deg",
+            s.start_ramp_max_deg, "a start within the tolerance needs no ramp");
     ordered("contact_lost_N", s.contact_lost_N, "attach_min_N", s.attach_min_N,
             "a pad that passes the attach check must not count as lost");
   }

@@ -89,6 +89,10 @@ std::string_view safety_reason_name(SafetyReason reason) {
       return "pad_ceiling";
     case SafetyReason::not_attached:
       return "not_attached";
+    case SafetyReason::start_too_far:
+      return "start_too_far";
+    case SafetyReason::start_off_map:
+      return "start_off_map";
   }
   return "?";
 }
@@ -160,6 +164,17 @@ std::string_view describe(const SafetyAssessment& a, std::span<char> buffer) {
                  "pad {} ({}) reads {:.1f} N before the first movement, outside the attach window "
                  "[{:.1f}, {:.1f}] N: strap it and check its sensor",
                  a.index + 1, pad_name(a.index), a.value, a.limit, a.held_s);
+    case SafetyReason::start_too_far:
+      return put(buffer,
+                 "the orthosis reads trunk {} {:.1f} deg from the plan's start, more than the "
+                 "{:.1f} deg a start ramp covers: check the orthosis and its sensors",
+                 kAxisNames[a.index], a.value, a.limit);
+    case SafetyReason::start_off_map:
+      return put(buffer,
+                 "{} is {:.1f} deg off the posture the column reads, more than the {:.1f} deg a "
+                 "start ramp takes along (an arm moved by hand, a strap slipped): refit the "
+                 "orthosis, then start again",
+                 kJointNames[a.index], a.value, a.limit);
   }
   return put(buffer, "?");
 }

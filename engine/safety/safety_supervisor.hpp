@@ -51,6 +51,12 @@ struct SafetySettings {
   double protective_hold_s = 0.5;       ///< … hold at rest this long, then remove power
   double restart_ramp_s = 2.0;          ///< a restart moves from the measured posture to the
                                         ///< reference over this long
+  /// The start ramp (start_ramp.hpp): a session whose first reading is further than this from
+  /// the plan's start on some joint ramps there first …
+  double start_ramp_tolerance_deg = 0.5;
+  double start_ramp_max_deg = 60.0;          ///< … unless a trunk axis is further than this
+  double start_ramp_max_off_map_deg = 10.0;  ///< … or a joint this far off the map: refused
+  double start_ramp_speed_share = 0.5;       ///< of what the speed rules allow, at the ramp's peak
 };
 
 /// IEC 60204-1 §9.2.2: category 0 removes power at once; category 1 decelerates under power
@@ -88,6 +94,10 @@ enum class SafetyReason : std::uint8_t {
   contact_lost,        ///< a pad no longer presses on the body (strap loose or off)
   pad_ceiling,         ///< a pad read above its region's ISO/TS 15066 ceiling
   not_attached,        ///< attach check: a pad's contact force outside the window
+  start_too_far,       ///< before the first movement: a trunk axis too far from the plan's start
+                       ///< to ramp there (start_ramp.hpp; `value` its distance, `limit` the bound)
+  start_off_map,       ///< before the first movement: a joint too far off the posture the column
+                       ///< reads (an arm moved by hand, a strap slipped) to ramp it along the map
 };
 
 std::string_view safety_reason_name(SafetyReason reason);
@@ -182,6 +192,7 @@ class SafetySupervisor {
 
   bool holding() const { return holding_; }
   const PadForces& tare_N() const { return tare_N_; }
+  const SupervisedMachine& machine() const { return machine_; }
   const SafetySettings& settings() const { return settings_; }
 
  private:

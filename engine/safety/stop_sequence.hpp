@@ -57,6 +57,10 @@ class StopSequence {
 
   StopSequenceOutput step(const StopSequenceInput& input);
 
+  /// Before the first tick: the session begins on the start ramp (start_ramp.hpp), powered, and
+  /// the plan runs once the ramp is done, as after a restart; a stop during it stops as there.
+  void begin_on_ramp() { state_ = SupervisorState::restarting; }
+
   [[nodiscard]] SupervisorState state() const { return state_; }
   /// The category of the last stop (none before any).
   [[nodiscard]] StopCategory last_category() const { return last_category_; }

@@ -3,10 +3,14 @@
 // real time.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -64,7 +68,8 @@ class Link : public ::testing::Test {
     EXPECT_FALSE(fs::exists(fs::symlink_status(link_))) << "the link outlived master-sim";
   }
 
-  ProcessResult run_device(std::vector<std::string> extra = {}) {
+  /// `dorsa run` of the fixture's script on the link, recording under the fixture's folder.
+  std::vector<std::string> run_argv(std::vector<std::string> extra = {}) const {
     std::vector<std::string> argv{DORSA_EXECUTABLE,
                                   "run",
                                   script_.string(),
@@ -73,7 +78,11 @@ class Link : public ::testing::Test {
                                   "--sessions",
                                   (dir_ / "sessions").string()};
     argv.insert(argv.end(), extra.begin(), extra.end());
-    Process p(argv, dir_ / "run");
+    return argv;
+  }
+
+  ProcessResult run_device(std::vector<std::string> extra = {}) {
+    Process p(run_argv(std::move(extra)), dir_ / "run");
     const int status = p.wait();
     ended_at_ = Clock::now();
     return {status, p.out(), p.err()};
@@ -83,12 +92,41 @@ class Link : public ::testing::Test {
     return read_json(fs::path(last_line(r.out)) / "manifest.json");
   }
 
-  std::vector<std::string> event_kinds(const ProcessResult& r) const {
+  std::vector<nlohmann::json> events_of(const ProcessResult& r) const {
     std::ifstream in(fs::path(last_line(r.out)) / "events.jsonl");
-    std::vector<std::string> kinds;
+    std::vector<nlohmann::json> events;
     for (std::string line; std::getline(in, line);)
-      kinds.push_back(nlohmann::json::parse(line).value("kind", ""));
+      events.push_back(nlohmann::json::parse(line));
+    return events;
+  }
+
+  std::vector<std::string> event_kinds(const ProcessResult& r) const {
+    std::vector<std::string> kinds;
+    for (const nlohmann::json& e : events_of(r))
+      kinds.push_back(e.value("kind", ""));
     return kinds;
+  }
+
+  /// The session's telemetry through `dorsa export --csv`: the header's names, then the rows.
+  std::pair<std::vector<std::string>, std::vector<std::vector<double>>> telemetry_of(
+      const ProcessResult& r) {
+    const fs::path csv = dir_ / "telemetry.csv";
+    Process p({DORSA_EXECUTABLE, "export", last_line(r.out), "--csv", csv.string()}, dir_ / "run");
+    EXPECT_EQ(p.wait(), 0) << p.err();
+    std::ifstream in(csv);
+    std::pair<std::vector<std::string>, std::vector<std::vector<double>>> table;
+    std::string line;
+    std::getline(in, line);
+    std::stringstream header(line);
+    for (std::string name; std::getline(header, name, ',');)
+      table.first.push_back(name);
+    while (std::getline(in, line)) {
+      std::stringstream row(line);
+      std::vector<double>& values = table.second.emplace_back();
+      for (std::string v; std::getline(row, v, ',');)
+        values.push_back(std::stod(v));
+    }
+    return table;
   }
 
   fs::path dir_, link_, script_;
@@ -212,14 +250,7 @@ TEST_F(Link, TheMasterVanishingEndsTheSessionAsLinkLostWithItsTelemetryOnDisk) {
 
 TEST_F(Link, DorsaExitsWithinASecondOfTheWatchdog) {
   start_master({"--vanish-at", "1.5"});
-  std::vector<std::string> argv{DORSA_EXECUTABLE,
-                                "run",
-                                script_.string(),
-                                "--device",
-                                link_.string(),
-                                "--sessions",
-                                (dir_ / "sessions").string()};
-  Process run(argv, dir_ / "run");
+  Process run(run_argv(), dir_ / "run");
   ASSERT_TRUE(master_->wait_for_output("vanishing", std::chrono::seconds(20))) << master_->out();
   const Clock::time_point vanished = Clock::now();
   EXPECT_EQ(run.wait(), 6) << run.out() << run.err();
@@ -241,14 +272,7 @@ TEST_F(Link, AMasterSpeakingAnotherVersionIsRefusedBeforeAnythingMoves) {
 
 TEST_F(Link, AnEmergencyStopReachesTheMasterWithinTwoTicks) {
   start_master();
-  std::vector<std::string> argv{DORSA_EXECUTABLE,
-                                "run",
-                                script_.string(),
-                                "--device",
-                                link_.string(),
-                                "--sessions",
-                                (dir_ / "sessions").string()};
-  Process run(argv, dir_ / "run");
+  Process run(run_argv(), dir_ / "run");
   ASSERT_TRUE(master_->wait_for_output("started", std::chrono::seconds(20)));
   std::this_thread::sleep_for(std::chrono::seconds(2));
   run.signal(SIGTERM);
@@ -263,6 +287,80 @@ TEST_F(Link, AnEmergencyStopReachesTheMasterWithinTwoTicks) {
   const nlohmann::json& reaction = link_of(m).at("stop_reaction_s");
   ASSERT_TRUE(reaction.is_number()) << link_of(m).dump();
   EXPECT_LT(reaction.get<double>(), 0.1);
+  stop_master();
+}
+
+// The master keeps its orthosis between sessions: the first, stopped by the operator (SIGTERM, a
+// controlled stop) near the flexion's peak, leaves it off the plan's start; the second ramps from
+// the measured posture to the start (the start ramp, docs/safety.md) and completes, where a start
+// on the plan's first reference would step the tracking and speed rules.
+TEST_F(Link, ASecondSessionAfterAStopMidMovementRampsToTheStartAndCompletes) {
+  start_master();
+  {
+    Process first(run_argv(), dir_ / "run");
+    ASSERT_TRUE(master_->wait_for_output("started", std::chrono::seconds(20))) << master_->out();
+    std::this_thread::sleep_for(std::chrono::milliseconds(3300));
+    first.signal(SIGTERM);
+    ASSERT_EQ(first.wait(), 3) << first.out() << first.err();
+  }
+  const ProcessResult r = run_device();
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const nlohmann::json m = manifest_of(r);
+  EXPECT_EQ(m.at("outcome"), "completed") << m.dump(2);
+  const std::vector<nlohmann::json> events = events_of(r);
+  nlohmann::json ramp;
+  for (const nlohmann::json& e : events) {
+    EXPECT_NE(e.at("kind"), "safety_stop") << e.dump();
+    if (e.at("kind") == "start_ramp") ramp = e;
+  }
+  ASSERT_FALSE(ramp.is_null()) << "no start_ramp event in the second session";
+  EXPECT_EQ(ramp.at("t").get<double>(), 0.0);
+  const double distance_deg = ramp.at("details").at("distance_deg").get<double>();
+  EXPECT_GT(distance_deg, 0.5) << ramp.dump();  // beyond the tolerance of models/safety.toml
+
+  // The telemetry: the ramp's ticks (mode `starting`) begin at the measured posture and end on
+  // the plan's start (neutral: every joint at 0), tracked by the master's controllers.
+  const auto [names, rows] = telemetry_of(r);
+  const auto column = [&names](const std::string& name) {
+    const auto at = std::find(names.begin(), names.end(), name);
+    EXPECT_NE(at, names.end()) << name;
+    return static_cast<std::size_t>(at - names.begin());
+  };
+  const std::size_t mode = column("mode");
+  constexpr double kStarting = 7.0;  // LoopMode::starting's code (dsl/plan/loop_mode.hpp)
+  std::vector<std::size_t> ref, meas;
+  for (const char* joint :
+       {"theta11", "theta12", "theta13", "theta21", "theta22", "theta23", "theta31", "theta32",
+        "theta33", "theta41", "theta42", "theta43", "theta51", "theta52", "theta53", "theta61",
+        "theta62", "theta63", "alpha1",  "alpha2",  "alpha3",  "alpha4",  "alpha5"}) {
+    ref.push_back(column(std::string("ref_") + joint + "_deg"));
+    meas.push_back(column(std::string("meas_") + joint + "_deg"));
+  }
+  ASSERT_FALSE(rows.empty());
+  ASSERT_EQ(rows.front()[mode], kStarting);
+  std::size_t end = 0;
+  double worst_deg = 0.0, first_gap_deg = 0.0, end_deg = 0.0;
+  while (end < rows.size() && rows[end][mode] == kStarting) {
+    for (std::size_t j = 0; j < ref.size(); ++j)
+      worst_deg = std::max(worst_deg, std::abs(rows[end][ref[j]] - rows[end][meas[j]]));
+    ++end;
+  }
+  ASSERT_LT(end, rows.size());
+  for (std::size_t j = 0; j < ref.size(); ++j) {
+    first_gap_deg = std::max(first_gap_deg, std::abs(rows[0][ref[j]] - rows[0][meas[j]]));
+    end_deg = std::max(end_deg, std::abs(rows[end - 1][ref[j]]));
+  }
+  const double duration_s = static_cast<double>(end) * 0.01;
+  std::fprintf(stderr,
+               "second session: start ramp of %.2f deg over %.2f s (%s), worst tracking error "
+               "during it %.3f deg\n",
+               distance_deg, duration_s, ramp.at("message").get<std::string>().c_str(), worst_deg);
+  // Each tick's row pairs the measurement with the reference the master answered: the first is
+  // the measured posture itself (held by the master), up to the float the record keeps.
+  EXPECT_LT(first_gap_deg, 0.05);
+  EXPECT_LT(end_deg, 0.01);
+  EXPECT_NEAR(duration_s, ramp.at("details").at("duration_s").get<double>(), 0.05);
+  EXPECT_LT(worst_deg, 2.5);  // half the supervisor's tracking bound
   stop_master();
 }
 

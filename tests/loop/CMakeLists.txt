@@ -23,3 +23,7 @@ dorsa_add_test(loop_force_yield_test
   SOURCES force_yield_test.cpp
   LIBS dorsa_engine_loop dorsa_dsl
   PROPERTIES LABELS closed-loop TIMEOUT 180)
+dorsa_add_test(loop_start_ramp_test
+  SOURCES start_ramp_test.cpp
+  LIBS dorsa_engine_loop dorsa_dsl
+  PROPERTIES LABELS closed-loop TIMEOUT 120)
