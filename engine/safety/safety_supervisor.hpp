@@ -53,7 +53,7 @@ struct SafetySettings {
                                         ///< reference over this long
   /// The start ramp (start_ramp.hpp): a session whose first reading is further than this from
   /// the plan's start on some joint ramps there first …
-  double start_ramp_tolerance_deg = 0.5;
+  double start_ramp_tolerance_deg = 1.0;
   double start_ramp_max_deg = 60.0;          ///< … unless a trunk axis is further than this
   double start_ramp_max_off_map_deg = 10.0;  ///< … or a joint this far off the map: refused
   double start_ramp_speed_share = 0.5;       ///< of what the speed rules allow, at the ramp's peak

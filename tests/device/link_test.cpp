@@ -316,7 +316,7 @@ TEST_F(Link, ASecondSessionAfterAStopMidMovementRampsToTheStartAndCompletes) {
   ASSERT_FALSE(ramp.is_null()) << "no start_ramp event in the second session";
   EXPECT_EQ(ramp.at("t").get<double>(), 0.0);
   const double distance_deg = ramp.at("details").at("distance_deg").get<double>();
-  EXPECT_GT(distance_deg, 0.5) << ramp.dump();  // beyond the tolerance of models/safety.toml
+  EXPECT_GT(distance_deg, 1.0) << ramp.dump();  // beyond the tolerance of models/safety.toml
 
   // The telemetry: the ramp's ticks (mode `starting`) begin at the measured posture and end on
   // the plan's start (neutral: every joint at 0), tracked by the master's controllers.

@@ -58,7 +58,7 @@ TEST(StartRampDecision, TheDurationKeepsThePeakSpeedToItsShareOfTheJointSpeedRul
   c.peak[7] = 0.0;
   EXPECT_NEAR(c.decide().duration_s, 1.875 * 6.0 / 2.5, 1e-12);
   // Never shorter than a restart's ramp.
-  c.measured[7] = 0.6;
+  c.measured[7] = 1.2;  // beyond the tolerance, yet a short way
   EXPECT_EQ(c.decide().duration_s, c.settings.restart_ramp_s);
   EXPECT_TRUE(c.decide().at_minimum);
 }
