@@ -51,9 +51,9 @@ class Link : public ::testing::Test {
   }
 
   /// Starts the emulator with extra options and waits for its link.
-  void start_master(std::vector<std::string> faults = {}) {
+  void start_master(std::vector<std::string> faults = {}, const std::string& body = "medium") {
     std::vector<std::string> argv{DORSA_EXECUTABLE, "master-sim", "--link", link_.string(),
-                                  "--body",         "medium",     "--seed", "3"};
+                                  "--body",         body,         "--seed", "3"};
     argv.insert(argv.end(), faults.begin(), faults.end());
     master_ = std::make_unique<Process>(argv, dir_ / "master");
     ASSERT_TRUE(master_->wait_for_output("listening", std::chrono::seconds(20)))
@@ -361,6 +361,34 @@ TEST_F(Link, ASecondSessionAfterAStopMidMovementRampsToTheStartAndCompletes) {
   EXPECT_LT(end_deg, 0.01);
   EXPECT_NEAR(duration_s, ramp.at("details").at("duration_s").get<double>(), 0.05);
   EXPECT_LT(worst_deg, 2.5);  // half the supervisor's tracking bound
+  stop_master();
+}
+
+// Eq. 4's yield over the link (issue 8): the firm dummy resists a 20° flexion beyond the 20 N
+// limit's yield threshold; the reference gives way, the yield ends, and the therapy completes,
+// as it does on --sim with the same script and body.
+TEST_F(Link, TheForceYieldOfEq4WorksOverTheLink) {
+  std::ofstream(script_) << "therapy \"yield over the link\"\nforce limit 20 N\n"
+                            "flexion 20 deg in 7 s\nhold 1 s\nneutral in 7 s\n";
+  start_master({}, "firm");
+  const ProcessResult r = run_device();
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_EQ(manifest_of(r).at("outcome"), "completed");
+  const std::vector<std::string> kinds = event_kinds(r);
+  EXPECT_NE(std::find(kinds.begin(), kinds.end(), "force_yield"), kinds.end());
+  EXPECT_NE(std::find(kinds.begin(), kinds.end(), "force_yield_end"), kinds.end());
+  EXPECT_EQ(std::find(kinds.begin(), kinds.end(), "safety_stop"), kinds.end());
+  // The telemetry records the yield's Δ (eq. 4) beside the plan.
+  const auto [names, rows] = telemetry_of(r);
+  const auto yield = std::find(names.begin(), names.end(), "yield_flexion_deg");
+  ASSERT_NE(yield, names.end());
+  const std::size_t column = static_cast<std::size_t>(yield - names.begin());
+  double most_deg = 0.0;
+  for (const std::vector<double>& row : rows)
+    most_deg = std::max(most_deg, std::abs(row[column]));
+  std::fprintf(stderr, "over the link on the firm dummy: the yield gave way by up to %.2f deg\n",
+               most_deg);
+  EXPECT_GT(most_deg, 0.1);
   stop_master();
 }
 
