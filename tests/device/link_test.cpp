@@ -320,7 +320,10 @@ TEST_F(Link, ASecondSessionAfterAStopMidMovementRampsToTheStartAndCompletes) {
 
   // The telemetry: the ramp's ticks (mode `starting`) begin at the measured posture and end on
   // the plan's start (neutral: every joint at 0), tracked by the master's controllers.
-  const auto [names, rows] = telemetry_of(r);
+  // Not a structured binding: a lambda may not capture one before clang 16.
+  const auto telemetry = telemetry_of(r);
+  const auto& names = telemetry.first;
+  const auto& rows = telemetry.second;
   const auto column = [&names](const std::string& name) {
     const auto at = std::find(names.begin(), names.end(), name);
     EXPECT_NE(at, names.end()) << name;

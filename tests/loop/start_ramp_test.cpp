@@ -177,7 +177,8 @@ TEST(StartRamp, AnArmFarOffTheMapIsRefusedWithNothingMoved) {
   EXPECT_EQ(result.ticks, 0U);
   EXPECT_TRUE(trace.ticks().empty());
   ASSERT_EQ(trace.events(LoopEventKind::start_refused).size(), 1U);
-  const std::string& message = trace.events(LoopEventKind::start_refused)[0].message;
+  // A copy: events() returns its list by value.
+  const std::string message = trace.events(LoopEventKind::start_refused)[0].message;
   EXPECT_NE(message.find(std::string(kJointNames[0])), std::string::npos) << message;
   EXPECT_NE(message.find("start ramp"), std::string::npos) << message;
   EXPECT_EQ((sim->plant().truth().angle_deg - before).cwiseAbs().maxCoeff(), 0.0);
