@@ -35,12 +35,6 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 /// The tolerance the issue proposes; docs/force.md, "Identification (eq. 5)".
 constexpr double kTolerance = 0.25;
 
-const PadConsistentKinematicMap& pad_map() {
-  static const PadConsistentKinematicMap map =
-      require(PadConsistentKinematicMap::load(models_dir()), "pad-consistent kinematic map");
-  return map;
-}
-
 /// Every axis both ways at the default speed limit, 90 s.
 constexpr std::string_view kEveryAxis =
     "therapy \"every axis\"\n"

@@ -29,12 +29,6 @@
 namespace dorsa::engine::testing {
 namespace {
 
-const PadConsistentKinematicMap& pad_map() {
-  static const PadConsistentKinematicMap map =
-      require(PadConsistentKinematicMap::load(models_dir()), "pad-consistent kinematic map");
-  return map;
-}
-
 /// The therapies, 20–25 s each: every axis, both directions, and a combined movement held.
 struct Movement {
   std::string_view name;

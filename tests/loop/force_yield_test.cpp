@@ -23,12 +23,6 @@
 namespace dorsa::engine::testing {
 namespace {
 
-const PadConsistentKinematicMap& pad_map() {
-  static const PadConsistentKinematicMap map =
-      require(PadConsistentKinematicMap::load(models_dir()), "pad-consistent kinematic map");
-  return map;
-}
-
 ForceSettings shipped_force_settings() {
   return require(load_force_settings(models_dir() / std::string(kForceSettingsFile)),
                  "models/force.toml");

@@ -15,6 +15,7 @@
 #include "dsl/plan/kinematic_map.hpp"
 #include "engine/control/controller_set.hpp"
 #include "engine/plant/joint_motors.hpp"
+#include "engine/plant/pad_consistent_kinematic_map.hpp"
 #include "engine/safety/safety_settings.hpp"
 #include "engine/trajectory/linear_kinematic_map.hpp"
 
@@ -44,6 +45,14 @@ T require(Result<T> result, std::string_view what) {
 inline const LinearKinematicMap& linear_map() {
   static const LinearKinematicMap map = require(
       load_linear_kinematic_map(models_dir() / kKinematicMapFileName), "models/kinematic-map.toml");
+  return map;
+}
+
+/// The pad-keeping map the loop follows, loaded once per test binary (it solves the arms'
+/// inverse kinematics on the MuJoCo model at load).
+inline const PadConsistentKinematicMap& pad_map() {
+  static const PadConsistentKinematicMap map =
+      require(PadConsistentKinematicMap::load(models_dir()), "pad-consistent kinematic map");
   return map;
 }
 

@@ -19,12 +19,6 @@
 namespace dorsa::engine::testing {
 namespace {
 
-const PadConsistentKinematicMap& pad_map() {
-  static const PadConsistentKinematicMap map =
-      require(PadConsistentKinematicMap::load(models_dir()), "pad-consistent kinematic map");
-  return map;
-}
-
 constexpr std::string_view kScript =
     "therapy \"flexion and return\"\n"
     "flexion 20 deg in 8 s\n"
